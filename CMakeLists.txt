@@ -1,0 +1,60 @@
+cmake_minimum_required(VERSION 3.20)
+# C is enabled on purpose: Debian's PCL config pulls in VTK, whose MPI probe needs a C compiler.
+project(pickplace VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(PICKPLACE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(PICKPLACE_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(PICKPLACE_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+include(cmake/PickplaceWarnings.cmake)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(octomap REQUIRED)
+find_package(PCL 1.12 REQUIRED COMPONENTS common io)
+find_package(Threads REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+
+if(PICKPLACE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Where the shipped scenes and recordings live, for the app's defaults and for tests.
+set(PICKPLACE_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+# Libraries in dependency order (DESIGN.md section 2): each folder only uses folders above it.
+add_subdirectory(worldmodel)
+add_subdirectory(pipeline)
+add_subdirectory(drivers)
+add_subdirectory(apps)
+
+if(PICKPLACE_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+
+if(PICKPLACE_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  else()
+    message(STATUS "Google Benchmark not found: bench/ is not built")
+  endif()
+endif()

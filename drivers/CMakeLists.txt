@@ -1,0 +1,18 @@
+# drivers: where clouds come from. PCL stays private to this library (our headers expose only
+# worldmodel::PointCloud).
+add_library(pickplace_drivers
+  pcd/pcd_io.cc
+  pcd/recording.cc
+  pictures/cloud_image.cc
+  sim/raycaster.cc
+  sim/simulated_pr2.cc
+  sim/stereo_camera.cc
+  sim/tilting_laser.cc
+)
+add_library(pickplace::drivers ALIAS pickplace_drivers)
+target_include_directories(pickplace_drivers PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(pickplace_drivers SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(pickplace_drivers
+  PUBLIC pickplace::worldmodel pickplace::pipeline
+  PRIVATE ${PCL_LIBRARIES} ${OpenCV_LIBS} yaml-cpp Threads::Threads)
+pickplace_warnings(pickplace_drivers)

@@ -1,0 +1,305 @@
+#include "drivers/pcd/pcd_io.h"
+
+#include <cmath>
+#include <cstring>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/console/print.h>
+#include <pcl/exceptions.h>
+#include <pcl/io/pcd_io.h>
+
+namespace pickplace::drivers {
+namespace {
+
+using worldmodel::PointCloud;
+using worldmodel::Rgb;
+
+// Our messages replace PCL's console output, so that a failure reads as one line.
+void QuietPcl() { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); }
+
+pcl::PCLPointField Field(const std::string& name, std::uint32_t offset, std::uint8_t datatype) {
+  pcl::PCLPointField f;
+  f.name = name;
+  f.offset = offset;
+  f.datatype = datatype;
+  f.count = 1;
+  return f;
+}
+
+void Write(const PointCloud& cloud, const std::vector<std::uint32_t>* labels,
+           const std::string& path, PcdEncoding encoding) {
+  cloud.Validate();
+  if (labels && labels->size() != cloud.size()) {
+    throw std::invalid_argument("WriteLabelledPcd: " + std::to_string(labels->size()) +
+                                " labels for " + std::to_string(cloud.size()) + " points");
+  }
+  QuietPcl();
+  pcl::PCLPointCloud2 msg;
+  msg.width = cloud.width;
+  msg.height = cloud.height;
+  msg.is_dense = cloud.CountFinite() == cloud.size();
+  std::uint32_t offset = 0;
+  for (const char* axis : {"x", "y", "z"}) {
+    msg.fields.push_back(Field(axis, offset, pcl::PCLPointField::FLOAT32));
+    offset += 4;
+  }
+  const bool colours = cloud.has_colours();
+  if (colours) {
+    msg.fields.push_back(Field("rgb", offset, pcl::PCLPointField::FLOAT32));
+    offset += 4;
+  }
+  if (labels) {
+    msg.fields.push_back(Field("label", offset, pcl::PCLPointField::UINT32));
+    offset += 4;
+  }
+  msg.point_step = offset;
+  msg.row_step = offset * cloud.width;
+  msg.data.resize(static_cast<std::size_t>(offset) * cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    std::uint8_t* out = msg.data.data() + i * offset;
+    std::memcpy(out, cloud.points[i].data(), 12);
+    std::uint32_t o = 12;
+    if (colours) {
+      const Rgb c = cloud.colours[i];
+      const std::uint32_t packed = (static_cast<std::uint32_t>(c.r) << 16) |
+                                   (static_cast<std::uint32_t>(c.g) << 8) | c.b;
+      std::memcpy(out + o, &packed, 4);
+      o += 4;
+    }
+    if (labels) std::memcpy(out + o, &(*labels)[i], 4);
+  }
+
+  const Eigen::Vector4f origin(static_cast<float>(cloud.X_base_sensor.translation().x()),
+                               static_cast<float>(cloud.X_base_sensor.translation().y()),
+                               static_cast<float>(cloud.X_base_sensor.translation().z()), 0.0f);
+  const Eigen::Quaternionf orientation(
+      Eigen::Quaterniond(cloud.X_base_sensor.linear()).normalized().cast<float>());
+  pcl::PCDWriter writer;
+  int status = -1;
+  try {
+    switch (encoding) {
+      case PcdEncoding::kAscii:
+        status = writer.writeASCII(path, msg, origin, orientation, 9);
+        break;
+      case PcdEncoding::kBinary:
+        status = writer.writeBinary(path, msg, origin, orientation);
+        break;
+      case PcdEncoding::kBinaryCompressed:
+        status = writer.writeBinaryCompressed(path, msg, origin, orientation);
+        break;
+    }
+  } catch (const pcl::PCLException& e) {
+    throw PcdError(path + ": cannot write PCD: " + e.detailedMessage());
+  }
+  if (status != 0) throw PcdError(path + ": cannot write PCD (is the folder writable?)");
+}
+
+const pcl::PCLPointField* FindField(const pcl::PCLPointCloud2& msg, const std::string& name) {
+  for (const auto& f : msg.fields) {
+    if (f.name == name) return &f;
+  }
+  return nullptr;
+}
+
+// PCL 1.13's PCDReader crashes on some malformed files (a text file without a PCD header, for
+// one), so every file is checked here first: a complete, consistent header, and as much data as
+// the header promises. Throws PcdError.
+void CheckPcdFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw PcdError(path + ": cannot open");
+  const auto bad = [&](const std::string& why) { return PcdError(path + ": not a valid PCD file: " + why); };
+  std::vector<std::string> fields, sizes, types, counts;
+  long long width = -1, height = -1, points = -1;
+  std::string data;
+  std::string line;
+  const std::vector<std::string> order = {"VERSION", "FIELDS", "SIZE", "TYPE", "COUNT", "WIDTH",
+                                          "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+  std::size_t next = 0;
+  while (data.empty() && std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (line.size() > 4096) throw bad("header line too long");
+    std::istringstream words(line);
+    std::string key;
+    words >> key;
+    std::size_t k = next;
+    while (k < order.size() && order[k] != key) ++k;
+    if (k == order.size()) throw bad("unexpected header line '" + line.substr(0, 40) + "'");
+    next = k + 1;
+    std::vector<std::string> values;
+    for (std::string v; words >> v;) values.push_back(v);
+    const auto integer = [&](const std::string& what) {
+      if (values.size() != 1) throw bad(what + " needs one value");
+      char* end = nullptr;
+      const long long v = std::strtoll(values[0].c_str(), &end, 10);
+      if (*end != '\0' || v < 0 || v > (1LL << 32)) throw bad(what + " must be a non-negative integer");
+      return v;
+    };
+    if (key == "FIELDS") fields = values;
+    if (key == "SIZE") sizes = values;
+    if (key == "TYPE") types = values;
+    if (key == "COUNT") counts = values;
+    if (key == "WIDTH") width = integer("WIDTH");
+    if (key == "HEIGHT") height = integer("HEIGHT");
+    if (key == "POINTS") points = integer("POINTS");
+    if (key == "DATA") {
+      if (values.size() != 1) throw bad("DATA needs one value");
+      data = values[0];
+    }
+  }
+  if (data.empty()) throw bad("no DATA line (is this a PCD file?)");
+  if (fields.empty()) throw bad("no FIELDS");
+  if (sizes.size() != fields.size() || types.size() != fields.size() ||
+      (!counts.empty() && counts.size() != fields.size())) {
+    throw bad("FIELDS, SIZE, TYPE and COUNT list different numbers of entries");
+  }
+  if (width < 0 || height < 0) throw bad("WIDTH and HEIGHT are required");
+  if (points >= 0 && points != width * height) throw bad("POINTS is not WIDTH x HEIGHT");
+  long long point_step = 0;
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    if (sizes[i] != "1" && sizes[i] != "2" && sizes[i] != "4" && sizes[i] != "8") {
+      throw bad("field " + fields[i] + " has SIZE " + sizes[i] + " (1, 2, 4 or 8 expected)");
+    }
+    if (types[i] != "I" && types[i] != "U" && types[i] != "F") {
+      throw bad("field " + fields[i] + " has TYPE " + types[i] + " (I, U or F expected)");
+    }
+    long long count = 1;
+    if (!counts.empty()) {
+      char* end = nullptr;
+      count = std::strtoll(counts[i].c_str(), &end, 10);
+      if (*end != '\0' || count < 1 || count > 100000) throw bad("field " + fields[i] + " has a bad COUNT");
+    }
+    point_step += count * std::stoll(sizes[i]);
+  }
+  const long long n = width * height;
+  const std::streamoff body = in.tellg();
+  in.seekg(0, std::ios::end);
+  const long long file_size = in.tellg();
+  if (data == "ascii") return;  // PCL reads ASCII line by line and reports short files itself
+  if (data == "binary") {
+    if (file_size - body < n * point_step) throw bad("truncated: the header promises more data");
+    return;
+  }
+  if (data != "binary_compressed") throw bad("DATA " + data + " (ascii, binary or binary_compressed expected)");
+  in.seekg(body);
+  std::uint32_t sizes_le[2] = {0, 0};
+  in.read(reinterpret_cast<char*>(sizes_le), sizeof(sizes_le));
+  if (!in) throw bad("truncated: no compressed block");
+  if (static_cast<long long>(sizes_le[1]) != n * point_step) {
+    throw bad("compressed block does not hold WIDTH x HEIGHT points");
+  }
+  if (file_size - body - 8 < static_cast<long long>(sizes_le[0])) {
+    throw bad("truncated: the compressed block is shorter than its header says");
+  }
+}
+
+float ReadAsFloat(const std::uint8_t* p, std::uint8_t datatype) {
+  switch (datatype) {
+    case pcl::PCLPointField::FLOAT32: {
+      float v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case pcl::PCLPointField::FLOAT64: {
+      double v;
+      std::memcpy(&v, p, 8);
+      return static_cast<float>(v);
+    }
+    default:
+      return std::numeric_limits<float>::quiet_NaN();
+  }
+}
+
+}  // namespace
+
+void WritePcd(const PointCloud& cloud, const std::string& path, PcdEncoding encoding) {
+  Write(cloud, nullptr, path, encoding);
+}
+
+void WriteLabelledPcd(const PointCloud& cloud, const std::vector<std::uint32_t>& labels,
+                      const std::string& path, PcdEncoding encoding) {
+  Write(cloud, &labels, path, encoding);
+}
+
+PcdContents ReadPcd(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw PcdError(path + ": no such file");
+  if (std::filesystem::is_directory(path, ec)) throw PcdError(path + ": is a folder, not a PCD file");
+  CheckPcdFile(path);
+  QuietPcl();
+  pcl::PCLPointCloud2 msg;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0;
+  pcl::PCDReader reader;
+  int status = -1;
+  try {
+    status = reader.read(path, msg, origin, orientation, version);
+  } catch (const pcl::PCLException& e) {
+    throw PcdError(path + ": not a readable PCD file: " + e.detailedMessage());
+  }
+  if (status < 0) {
+    throw PcdError(path + ": not a readable PCD file (bad header or truncated data)");
+  }
+  const pcl::PCLPointField* fx = FindField(msg, "x");
+  const pcl::PCLPointField* fy = FindField(msg, "y");
+  const pcl::PCLPointField* fz = FindField(msg, "z");
+  if (!fx || !fy || !fz) throw PcdError(path + ": has no x, y, z fields");
+  for (const auto* f : {fx, fy, fz}) {
+    if (f->datatype != pcl::PCLPointField::FLOAT32 && f->datatype != pcl::PCLPointField::FLOAT64) {
+      throw PcdError(path + ": field " + f->name + " must be a float (F 4 or F 8)");
+    }
+  }
+  const std::size_t n = static_cast<std::size_t>(msg.width) * msg.height;
+  const auto width_of = [](const pcl::PCLPointField* f) {
+    return f->datatype == pcl::PCLPointField::FLOAT64 ? 8u : 4u;
+  };
+  const pcl::PCLPointField* frgb = FindField(msg, "rgb");
+  if (!frgb) frgb = FindField(msg, "rgba");
+  const pcl::PCLPointField* flabel = FindField(msg, "label");
+  if (flabel && flabel->datatype != pcl::PCLPointField::UINT32 &&
+      flabel->datatype != pcl::PCLPointField::INT32) {
+    throw PcdError(path + ": field label must be a 4-byte integer (U 4 or I 4)");
+  }
+  std::uint32_t needed = 0;
+  for (const auto* f : {fx, fy, fz}) needed = std::max(needed, f->offset + width_of(f));
+  if (frgb) needed = std::max(needed, frgb->offset + 4);
+  if (flabel) needed = std::max(needed, flabel->offset + 4);
+  if (msg.point_step < needed || msg.data.size() < n * msg.point_step) {
+    throw PcdError(path + ": point data is shorter than its header promises");
+  }
+  if (std::abs(orientation.norm() - 1.0f) > 1e-3f || !origin.head<3>().allFinite()) {
+    throw PcdError(path + ": VIEWPOINT is not a valid pose (the quaternion must be unit length)");
+  }
+
+  PcdContents out;
+  PointCloud& cloud = out.cloud;
+  cloud.width = msg.width;
+  cloud.height = msg.height;
+  cloud.points.resize(n);
+  if (frgb) cloud.colours.resize(n);
+  if (flabel) out.labels.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint8_t* p = msg.data.data() + i * msg.point_step;
+    cloud.points[i] = {ReadAsFloat(p + fx->offset, fx->datatype),
+                       ReadAsFloat(p + fy->offset, fy->datatype),
+                       ReadAsFloat(p + fz->offset, fz->datatype)};
+    if (frgb) {
+      std::uint32_t packed;
+      std::memcpy(&packed, p + frgb->offset, 4);
+      cloud.colours[i] = Rgb{static_cast<std::uint8_t>((packed >> 16) & 0xff),
+                             static_cast<std::uint8_t>((packed >> 8) & 0xff),
+                             static_cast<std::uint8_t>(packed & 0xff)};
+    }
+    if (flabel) std::memcpy(&out.labels[i], p + flabel->offset, 4);
+  }
+  cloud.X_base_sensor = Eigen::Isometry3d::Identity();
+  cloud.X_base_sensor.linear() = orientation.normalized().cast<double>().toRotationMatrix();
+  cloud.X_base_sensor.translation() = origin.head<3>().cast<double>();
+  return out;
+}
+
+}  // namespace pickplace::drivers

@@ -1,0 +1,169 @@
+// Runs the pickplace executable as a user would and checks exit status, messages and outputs.
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "drivers/pcd/recording.h"
+#include "worldmodel/scene_yaml.h"
+
+namespace pickplace::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int status = -1;
+  std::string out;  // stdout and stderr together
+};
+
+Result RunPickplace(const std::string& args) {
+  const std::string cmd = std::string(PICKPLACE_BIN) + " " + args + " 2>&1";
+  Result r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf;
+  std::size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
+  const int raw = pclose(pipe);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+std::size_t Lines(const std::string& s) {
+  std::size_t n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+std::string Datasets() { return PICKPLACE_DATASETS_DIR; }
+
+class PickplaceCommandTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           (std::string("pickplace_cmd_") +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(PickplaceCommandTest, UsageAndHelp) {
+  const Result none = RunPickplace("");
+  EXPECT_EQ(none.status, 2);
+  EXPECT_NE(none.out.find("usage: pickplace COMMAND"), std::string::npos);
+  const Result help = RunPickplace("--help");
+  EXPECT_EQ(help.status, 0);
+  EXPECT_NE(help.out.find("simulate"), std::string::npos);
+  EXPECT_NE(help.out.find("check-scene"), std::string::npos);
+  for (const char* cmd : {"simulate", "check-scene"}) {
+    const Result r = RunPickplace(std::string(cmd) + " --help");
+    EXPECT_EQ(r.status, 0) << cmd;
+    EXPECT_NE(r.out.find(std::string("usage: pickplace ") + cmd), std::string::npos) << cmd;
+  }
+}
+
+TEST_F(PickplaceCommandTest, BadArgumentsGiveOneLineAndStatusTwo) {
+  for (const char* args : {"frobnicate", "simulate --bogus", "simulate --seed abc",
+                           "simulate --out", "check-scene", "check-scene a.yaml b.yaml"}) {
+    const Result r = RunPickplace(args);
+    EXPECT_EQ(r.status, 2) << args << ": " << r.out;
+    EXPECT_EQ(Lines(r.out), 1u) << args << ": " << r.out;
+  }
+  EXPECT_NE(RunPickplace("simulate --bogus").out.find("unknown option '--bogus'"), std::string::npos);
+}
+
+TEST_F(PickplaceCommandTest, BadInputFilesGiveOneLineAndStatusOne) {
+  const Result missing = RunPickplace("simulate --quiet --scene " + (dir_ / "nope.yaml").string() +
+                             " --out " + dir_.string());
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_EQ(Lines(missing.out), 1u) << missing.out;
+  EXPECT_NE(missing.out.find("nope.yaml"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir_ / "stereo.pcd"));
+  for (const auto& entry : fs::directory_iterator(Datasets() + "/scenes/bad")) {
+    const Result r = RunPickplace("check-scene " + entry.path().string());
+    EXPECT_EQ(r.status, 1) << entry.path() << ": " << r.out;
+    EXPECT_EQ(Lines(r.out), 1u) << r.out;
+    EXPECT_NE(r.out.find(entry.path().filename().string()), std::string::npos) << r.out;
+  }
+}
+
+TEST_F(PickplaceCommandTest, CheckSceneSummarisesTheSwapScene) {
+  const Result r = RunPickplace("check-scene " + Datasets() + "/scenes/swap.yaml");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("scene 'swap' is valid"), std::string::npos);
+  EXPECT_NE(r.out.find("thing0"), std::string::npos);
+  EXPECT_NE(r.out.find("loc_back"), std::string::npos);
+}
+
+TEST_F(PickplaceCommandTest, SimulateWritesARecordingThatReadsBack) {
+  const Result r = RunPickplace("simulate --seed 3 --out " + dir_.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("thing0"), std::string::npos);
+  EXPECT_NE(r.out.find("on the floor"), std::string::npos);
+  for (const char* f : {"stereo.pcd", "laser.pcd", "scene.yaml", "manifest.yaml", "report.json"}) {
+    EXPECT_TRUE(fs::exists(dir_ / f)) << f;
+  }
+  const drivers::Recording rec = drivers::ReadRecording(dir_.string());
+  ASSERT_EQ(rec.frames.size(), 1u);
+  EXPECT_EQ(rec.manifest.seed, 3u);
+  EXPECT_EQ(rec.frames[0].stereo.size(), 640u * 480u);
+  ASSERT_TRUE(rec.frames[0].laser.has_value());
+  EXPECT_GT(rec.frames[0].laser->size(), 10000u);
+  const auto truth = worldmodel::LoadScene((dir_ / rec.manifest.scene_file).string());
+  const auto original = worldmodel::LoadScene(Datasets() + "/scenes/swap.yaml");
+  EXPECT_EQ(truth.objects.size(), original.objects.size());
+  EXPECT_EQ(worldmodel::SceneToYaml(truth), worldmodel::SceneToYaml(original));
+  std::ifstream report(dir_ / "report.json");
+  std::stringstream json;
+  json << report.rdbuf();
+  EXPECT_NE(json.str().find("\"seed\": 3"), std::string::npos);
+  EXPECT_NE(json.str().find("\"floor\": "), std::string::npos);
+}
+
+TEST_F(PickplaceCommandTest, SimulateIsDeterministicForASeed) {
+  ASSERT_EQ(RunPickplace("simulate --quiet --seed 9 --out " + (dir_ / "a").string()).status, 0);
+  ASSERT_EQ(RunPickplace("simulate --quiet --seed 9 --out " + (dir_ / "b").string()).status, 0);
+  for (const char* f : {"stereo.pcd", "laser.pcd"}) {
+    std::ifstream a(dir_ / "a" / f, std::ios::binary), b(dir_ / "b" / f, std::ios::binary);
+    std::stringstream sa, sb;
+    sa << a.rdbuf();
+    sb << b.rdbuf();
+    EXPECT_GT(sa.str().size(), 1000u);
+    EXPECT_EQ(sa.str(), sb.str()) << f;
+  }
+}
+
+TEST_F(PickplaceCommandTest, ShippedRecordingIsCurrent) {
+  // datasets/recordings/README.md: the shipped recording is `simulate --seed 1` of swap.yaml.
+  ASSERT_EQ(RunPickplace("simulate --quiet --seed 1 --scene " + Datasets() +
+                         "/scenes/swap.yaml --out " + dir_.string())
+                .status,
+            0);
+  const auto fresh = drivers::ReadRecording(dir_.string());
+  const auto shipped = drivers::ReadRecording(Datasets() + "/recordings/swap");
+  ASSERT_EQ(shipped.frames.size(), 1u);
+  EXPECT_EQ(shipped.manifest.seed, 1u);
+  const auto same = [](const worldmodel::PointCloud& a, const worldmodel::PointCloud& b) {
+    if (a.size() != b.size() || a.width != b.width) return false;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      if (a.points[i].allFinite() != b.points[i].allFinite()) return false;
+      if (a.points[i].allFinite() && a.points[i] != b.points[i]) return false;
+    }
+    return a.X_base_sensor.isApprox(b.X_base_sensor, 1e-9);
+  };
+  EXPECT_TRUE(same(fresh.frames[0].stereo, shipped.frames[0].stereo))
+      << "regenerate datasets/recordings/swap (see datasets/recordings/README.md)";
+  EXPECT_TRUE(same(*fresh.frames[0].laser, *shipped.frames[0].laser))
+      << "regenerate datasets/recordings/swap (see datasets/recordings/README.md)";
+}
+
+}  // namespace
+}  // namespace pickplace::apps

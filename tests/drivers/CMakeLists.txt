@@ -1,0 +1,9 @@
+pickplace_test(drivers_test
+  SOURCES
+    pcd/pcd_io_test.cc
+    pcd/recording_test.cc
+    sim/raycaster_test.cc
+    sim/simulated_pr2_test.cc
+    sim/stereo_camera_test.cc
+    sim/tilting_laser_test.cc
+  LIBS pickplace::drivers)

@@ -1,0 +1,176 @@
+#include "drivers/pcd/pcd_io.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "worldmodel/pose.h"
+
+namespace pickplace::drivers {
+namespace {
+
+namespace fs = std::filesystem;
+using worldmodel::PointCloud;
+
+class PcdIoTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("pcd_io_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+PointCloud OrganizedCloud() {
+  PointCloud c;
+  c.width = 4;
+  c.height = 3;
+  const float nan = std::nanf("");
+  for (int i = 0; i < 12; ++i) {
+    if (i == 5) {
+      c.points.emplace_back(nan, nan, nan);
+    } else {
+      c.points.emplace_back(0.1f * i, -0.37f * i + 0.001f, 1.0f + 0.123456f * i);
+    }
+    c.colours.push_back({static_cast<std::uint8_t>(20 * i), static_cast<std::uint8_t>(255 - i),
+                         static_cast<std::uint8_t>(i)});
+  }
+  c.X_base_sensor = worldmodel::MakePose(0.07, 0.06, 1.2, -2.1, 0.02, -1.6);
+  return c;
+}
+
+void ExpectSameCloud(const PointCloud& a, const PointCloud& b, float tolerance) {
+  ASSERT_EQ(a.width, b.width);
+  ASSERT_EQ(a.height, b.height);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (!a.points[i].allFinite()) {
+      EXPECT_FALSE(b.points[i].allFinite()) << i;
+      continue;
+    }
+    EXPECT_LE((a.points[i] - b.points[i]).cwiseAbs().maxCoeff(), tolerance) << i;
+  }
+  ASSERT_EQ(a.colours.size(), b.colours.size());
+  for (std::size_t i = 0; i < a.colours.size(); ++i) EXPECT_TRUE(a.colours[i] == b.colours[i]) << i;
+  EXPECT_TRUE(a.X_base_sensor.translation().isApprox(b.X_base_sensor.translation(), 1e-6));
+  EXPECT_TRUE(a.X_base_sensor.linear().isApprox(b.X_base_sensor.linear(), 1e-6));
+}
+
+TEST_F(PcdIoTest, RoundTripsOrganizedColouredCloudsInEveryEncoding) {
+  const PointCloud c = OrganizedCloud();
+  for (auto [encoding, tolerance] : {std::pair{PcdEncoding::kBinaryCompressed, 0.0f},
+                                     std::pair{PcdEncoding::kBinary, 0.0f},
+                                     std::pair{PcdEncoding::kAscii, 1e-6f}}) {
+    const std::string path = Path("c.pcd");
+    WritePcd(c, path, encoding);
+    const PcdContents back = ReadPcd(path);
+    ExpectSameCloud(c, back.cloud, tolerance);
+    EXPECT_TRUE(back.labels.empty());
+  }
+}
+
+TEST_F(PcdIoTest, RoundTripsLabels) {
+  PointCloud c = OrganizedCloud();
+  c.colours.clear();
+  std::vector<std::uint32_t> labels;
+  for (std::uint32_t i = 0; i < c.size(); ++i) labels.push_back(i % 3 + 1);
+  WriteLabelledPcd(c, labels, Path("l.pcd"));
+  const PcdContents back = ReadPcd(Path("l.pcd"));
+  ExpectSameCloud(c, back.cloud, 0.0f);
+  EXPECT_EQ(back.labels, labels);
+  EXPECT_THROW(WriteLabelledPcd(c, {1, 2}, Path("bad.pcd")), std::invalid_argument);
+}
+
+TEST_F(PcdIoTest, ViewpointIsTheSensorPoseInBase) {
+  const PointCloud c = OrganizedCloud();
+  WritePcd(c, Path("v.pcd"), PcdEncoding::kAscii);
+  std::ifstream in(Path("v.pcd"));
+  std::string line;
+  bool found = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("VIEWPOINT", 0) == 0) {
+      std::istringstream s(line.substr(9));
+      double tx, ty, tz, qw, qx, qy, qz;
+      s >> tx >> ty >> tz >> qw >> qx >> qy >> qz;
+      EXPECT_NEAR(tx, 0.07, 1e-6);
+      EXPECT_NEAR(ty, 0.06, 1e-6);
+      EXPECT_NEAR(tz, 1.2, 1e-6);
+      const Eigen::Quaterniond q(c.X_base_sensor.linear());
+      EXPECT_NEAR(std::abs(qw * q.w() + qx * q.x() + qy * q.y() + qz * q.z()), 1.0, 1e-6);
+      found = true;
+    }
+  }
+  EXPECT_TRUE(found);
+}
+
+TEST_F(PcdIoTest, BadFilesGiveErrorsNamingTheFile) {
+  try {
+    ReadPcd(Path("missing.pcd"));
+    FAIL() << "no error for a missing file";
+  } catch (const PcdError& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.pcd"), std::string::npos);
+  }
+  EXPECT_THROW(ReadPcd(dir_.string()), PcdError);
+  std::ofstream(Path("garbage.pcd")) << "this is not a point cloud\n";
+  EXPECT_THROW(ReadPcd(Path("garbage.pcd")), PcdError);
+  std::ofstream(Path("noxyz.pcd")) << "VERSION 0.7\nFIELDS a b c\nSIZE 4 4 4\nTYPE F F F\n"
+                                      "COUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\n"
+                                      "POINTS 1\nDATA ascii\n1 2 3\n";
+  try {
+    ReadPcd(Path("noxyz.pcd"));
+    FAIL() << "no error for a cloud without x y z";
+  } catch (const PcdError& e) {
+    EXPECT_NE(std::string(e.what()).find("x, y, z"), std::string::npos);
+  }
+  std::ofstream(Path("badview.pcd")) << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
+                                        "COUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nVIEWPOINT 0 0 0 3 0 0 0\n"
+                                        "POINTS 1\nDATA ascii\n1 2 3\n";
+  EXPECT_THROW(ReadPcd(Path("badview.pcd")), PcdError);
+}
+
+TEST_F(PcdIoTest, TruncatedBinaryDataIsRejected) {
+  const PointCloud c = OrganizedCloud();
+  for (auto encoding : {PcdEncoding::kBinary, PcdEncoding::kBinaryCompressed}) {
+    WritePcd(c, Path("t.pcd"), encoding);
+    // Cut the file in the middle of its point data (PCL pads binary files with zeros to a page,
+    // so cutting a few bytes off the end would only remove padding).
+    std::ifstream in(Path("t.pcd"), std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    in.close();
+    const std::size_t body = bytes.find('\n', bytes.find("\nDATA ") + 1) + 1;
+    ASSERT_NE(body, std::string::npos);
+    fs::resize_file(Path("t.pcd"), body + 10);
+    EXPECT_THROW(ReadPcd(Path("t.pcd")), PcdError) << static_cast<int>(encoding);
+  }
+}
+
+TEST_F(PcdIoTest, WritingIntoAMissingFolderFails) {
+  EXPECT_THROW(WritePcd(OrganizedCloud(), Path("no/such/folder/c.pcd")), PcdError);
+}
+
+TEST(PcdIoSharedDataTest, ReadsTheMosdAndPclTutorialClouds) {
+  const std::string mosd = std::string(PICKPLACE_SHARED_DATASETS) + "/mosd-learn/learn0.pcd";
+  const PcdContents m = ReadPcd(mosd);
+  EXPECT_EQ(m.cloud.width, 640u);
+  EXPECT_EQ(m.cloud.height, 480u);
+  ASSERT_EQ(m.labels.size(), 307200u);
+  EXPECT_TRUE(m.cloud.has_colours());
+  std::size_t labelled_table = 0;
+  for (auto l : m.labels) labelled_table += (l >= 1 && l <= 9) ? 1 : 0;
+  EXPECT_GT(labelled_table, 10000u);
+
+  const std::string mug =
+      std::string(PICKPLACE_SHARED_DATASETS) + "/pcl-tutorial/table_scene_mug_stereo_textured.pcd";
+  const PcdContents t = ReadPcd(mug);
+  EXPECT_EQ(t.cloud.size(), 307200u);
+  EXPECT_EQ(t.cloud.CountFinite(), 209280u);
+}
+
+}  // namespace
+}  // namespace pickplace::drivers

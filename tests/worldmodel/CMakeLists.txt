@@ -1,0 +1,12 @@
+pickplace_test(worldmodel_test
+  SOURCES
+    cylinder_test.cc
+    oriented_box_test.cc
+    overlap_test.cc
+    point_cloud_test.cc
+    pose_test.cc
+    robot/pr2_model_test.cc
+    scene_test.cc
+    scene_yaml_test.cc
+    shape_test.cc
+  LIBS pickplace::worldmodel)
