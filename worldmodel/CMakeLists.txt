@@ -1,5 +1,6 @@
 # worldmodel: geometry, scenes, point clouds, the PR2 model. Eigen in headers; yaml-cpp private.
 add_library(pickplace_worldmodel
+  collision_map.cc
   colour.h
   cylinder.cc
   oriented_box.cc
@@ -14,5 +15,5 @@ add_library(pickplace_worldmodel
 )
 add_library(pickplace::worldmodel ALIAS pickplace_worldmodel)
 target_include_directories(pickplace_worldmodel PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(pickplace_worldmodel PUBLIC Eigen3::Eigen PRIVATE yaml-cpp)
+target_link_libraries(pickplace_worldmodel PUBLIC Eigen3::Eigen PRIVATE yaml-cpp octomap octomath)
 pickplace_warnings(pickplace_worldmodel)

@@ -1,5 +1,6 @@
 pickplace_test(worldmodel_test
   SOURCES
+    collision_map_test.cc
     cylinder_test.cc
     oriented_box_test.cc
     overlap_test.cc
@@ -9,4 +10,4 @@ pickplace_test(worldmodel_test
     scene_test.cc
     scene_yaml_test.cc
     shape_test.cc
-  LIBS pickplace::worldmodel)
+  LIBS pickplace::worldmodel octomap octomath)

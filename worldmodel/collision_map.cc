@@ -1,0 +1,391 @@
+#include "worldmodel/collision_map.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <unordered_set>
+
+#include <octomap/OcTree.h>
+
+#include "worldmodel/overlap.h"
+
+namespace pickplace::worldmodel {
+namespace {
+
+// Voxel indices packed into one key: 21 bits per axis, offset to be non-negative, which covers
+// +-10 km at 1 cm.
+constexpr std::int64_t kOffset = 1 << 20;
+
+std::uint64_t Pack(std::int64_t x, std::int64_t y, std::int64_t z) {
+  return (static_cast<std::uint64_t>(x + kOffset) << 42) |
+         (static_cast<std::uint64_t>(y + kOffset) << 21) | static_cast<std::uint64_t>(z + kOffset);
+}
+
+Eigen::Vector3i Unpack(std::uint64_t k) {
+  const std::int64_t mask = (1 << 21) - 1;
+  return {static_cast<int>(((k >> 42) & mask) - kOffset),
+          static_cast<int>(((k >> 21) & mask) - kOffset), static_cast<int>((k & mask) - kOffset)};
+}
+
+bool InRange(const Eigen::Vector3d& p, double voxel) {
+  return p.allFinite() && (p.array().abs() < 0.9 * kOffset * voxel).all();
+}
+
+/// A sparse set of occupied cubes on a regular grid.
+class VoxelSet {
+ public:
+  explicit VoxelSet(double voxel) : voxel_(voxel) {}
+  double voxel() const { return voxel_; }
+  std::int64_t Index(double c) const { return static_cast<std::int64_t>(std::floor(c / voxel_)); }
+  void Insert(const Eigen::Vector3d& p) { keys_.insert(Pack(Index(p.x()), Index(p.y()), Index(p.z()))); }
+  bool ContainsCell(std::int64_t x, std::int64_t y, std::int64_t z) const {
+    return keys_.count(Pack(x, y, z)) > 0;
+  }
+  bool ContainsPoint(const Eigen::Vector3d& p) const {
+    return InRange(p, voxel_) && ContainsCell(Index(p.x()), Index(p.y()), Index(p.z()));
+  }
+  Eigen::Vector3d Centre(const Eigen::Vector3i& i) const {
+    return (i.cast<double>().array() + 0.5).matrix() * voxel_;
+  }
+  std::size_t size() const { return keys_.size(); }
+  const std::unordered_set<std::uint64_t>& keys() const { return keys_; }
+  void clear() { keys_.clear(); }
+
+  /// Calls f(centre) for every occupied cube whose index lies in the box [lo, hi] (inclusive
+  /// corners in metres); stops early when f returns true, and returns whether it did.
+  template <typename F>
+  bool AnyIn(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, F&& f) const {
+    if (keys_.empty() || !InRange(lo, voxel_) || !InRange(hi, voxel_)) return false;
+    const std::int64_t x0 = Index(lo.x()), x1 = Index(hi.x());
+    const std::int64_t y0 = Index(lo.y()), y1 = Index(hi.y());
+    const std::int64_t z0 = Index(lo.z()), z1 = Index(hi.z());
+    const double cells = double(x1 - x0 + 1) * double(y1 - y0 + 1) * double(z1 - z0 + 1);
+    if (cells > static_cast<double>(keys_.size())) {
+      // A large query region: scan the occupied cells instead of the region.
+      for (const auto k : keys_) {
+        const Eigen::Vector3i i = Unpack(k);
+        if (i.x() >= x0 && i.x() <= x1 && i.y() >= y0 && i.y() <= y1 && i.z() >= z0 && i.z() <= z1 &&
+            f(Centre(i))) {
+          return true;
+        }
+      }
+      return false;
+    }
+    for (std::int64_t x = x0; x <= x1; ++x) {
+      for (std::int64_t y = y0; y <= y1; ++y) {
+        for (std::int64_t z = z0; z <= z1; ++z) {
+          if (ContainsCell(x, y, z) &&
+              f(Centre(Eigen::Vector3i(static_cast<int>(x), static_cast<int>(y), static_cast<int>(z))))) {
+            return true;
+          }
+        }
+      }
+    }
+    return false;
+  }
+
+ private:
+  double voxel_;
+  std::unordered_set<std::uint64_t> keys_;
+};
+
+double PointCubeDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& centre, double half) {
+  return ((p - centre).cwiseAbs().array() - half).max(0.0).matrix().norm();
+}
+
+OrientedBox Cube(const Eigen::Vector3d& centre, double edge) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = centre;
+  return OrientedBox(X, Eigen::Vector3d::Constant(0.5 * edge));
+}
+
+}  // namespace
+
+const char* CollisionLayerName(CollisionLayer layer) {
+  switch (layer) {
+    case CollisionLayer::kKnownObjects:
+      return "known objects";
+    case CollisionLayer::kStereoPoints:
+      return "stereo points";
+    case CollisionLayer::kLaserPoints:
+      return "laser points";
+  }
+  return "unknown";
+}
+
+struct CollisionMap::Impl {
+  explicit Impl(const CollisionMapParams& p)
+      : stereo(p.stereo_voxel_m), laser(p.laser_resolution_m), octree(p.laser_resolution_m) {}
+  VoxelSet stereo;
+  VoxelSet laser;  // mirrors the occupied OctoMap leaves, for constant-time lookups
+  octomap::OcTree octree;
+};
+
+CollisionMap::CollisionMap(CollisionMapParams params) : params_(params) {
+  if (!(params_.stereo_voxel_m > 0) || !(params_.laser_resolution_m > 0) ||
+      !(params_.known_object_margin_m >= 0) || !(params_.laser_max_range_m > 0)) {
+    throw std::invalid_argument(
+        "collision map: voxel sizes and laser range must be positive, the margin non-negative");
+  }
+  impl_ = std::make_unique<Impl>(params_);
+}
+
+CollisionMap::~CollisionMap() = default;
+CollisionMap::CollisionMap(CollisionMap&&) noexcept = default;
+CollisionMap& CollisionMap::operator=(CollisionMap&&) noexcept = default;
+
+void CollisionMap::SetKnownObjects(std::vector<KnownObject> objects) { known_ = std::move(objects); }
+
+const KnownObject* CollisionMap::FindKnownObject(const std::string& id) const {
+  for (const auto& k : known_) {
+    if (k.id == id) return &k;
+  }
+  return nullptr;
+}
+
+void CollisionMap::SetStereoPoints(const std::vector<Eigen::Vector3d>& p_base) {
+  impl_->stereo.clear();
+  for (const auto& p : p_base) {
+    if (!InRange(p, params_.stereo_voxel_m)) continue;
+    bool known = false;
+    for (const auto& k : known_) {
+      if (SignedDistance(k.shape, p) <= params_.known_object_margin_m) {
+        known = true;
+        break;
+      }
+    }
+    if (!known) impl_->stereo.Insert(p);
+  }
+}
+
+void CollisionMap::SetLaserPoints(const std::vector<Eigen::Vector3d>& p_base,
+                                  const Eigen::Vector3d& sensor_origin_base) {
+  if (!sensor_origin_base.allFinite()) {
+    throw std::invalid_argument("collision map: the laser origin is not finite");
+  }
+  auto& tree = impl_->octree;
+  tree.clear();
+  impl_->laser.clear();
+  octomap::Pointcloud scan;
+  scan.reserve(p_base.size());
+  for (const auto& p : p_base) {
+    if (!InRange(p, params_.laser_resolution_m)) continue;
+    scan.push_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+  }
+  const octomap::point3d origin(static_cast<float>(sensor_origin_base.x()),
+                                static_cast<float>(sensor_origin_base.y()),
+                                static_cast<float>(sensor_origin_base.z()));
+  tree.insertPointCloud(scan, origin, params_.laser_max_range_m, false, true);
+  tree.expand();  // every leaf at full resolution, so cells can be dropped one by one
+
+  const double res = params_.laser_resolution_m;
+  const double half = 0.5 * res;
+  // The kept cells go into a fresh tree (deleting leaves of an expanded tree trips an assertion in
+  // OctoMap 1.9's deleteNodeRecurs); layer 3 holds occupied cells only.
+  octomap::OcTree kept(res);
+  for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it) {
+    if (!tree.isNodeOccupied(*it)) continue;
+    const Eigen::Vector3d c(it.getX(), it.getY(), it.getZ());
+    // The stereo layer covers this cell when a stereo voxel lies in it or touches it: the two
+    // sensors disagree by about a centimetre, and OctoMap bins in float, so a surface both see may
+    // fall into neighbouring cells of the two grids.
+    const double reach = half + params_.stereo_voxel_m;
+    const Eigen::Vector3d lo = c.array() - reach, hi = c.array() + reach;
+    bool covered = impl_->stereo.AnyIn(lo, hi, [&](const Eigen::Vector3d& v) {
+      return ((v - c).cwiseAbs().array() <= reach).all();
+    });
+    for (std::size_t k = 0; !covered && k < known_.size(); ++k) {
+      covered = SignedDistance(known_[k].shape, c) <= params_.known_object_margin_m;
+    }
+    if (!covered) {
+      impl_->laser.Insert(c);
+      kept.setNodeValue(it.getKey(), kept.getClampingThresMaxLog());
+    }
+  }
+  kept.prune();
+  tree.swapContent(kept);
+}
+
+std::size_t CollisionMap::stereo_voxel_count() const { return impl_->stereo.size(); }
+std::size_t CollisionMap::laser_cell_count() const { return impl_->laser.size(); }
+
+std::vector<Eigen::Vector3d> CollisionMap::StereoVoxelCentres() const {
+  std::vector<Eigen::Vector3d> out;
+  for (const auto k : impl_->stereo.keys()) out.push_back(impl_->stereo.Centre(Unpack(k)));
+  return out;
+}
+
+std::vector<Eigen::Vector3d> CollisionMap::LaserCellCentres() const {
+  std::vector<Eigen::Vector3d> out;
+  for (const auto k : impl_->laser.keys()) out.push_back(impl_->laser.Centre(Unpack(k)));
+  return out;
+}
+
+namespace {
+
+// True when a layer-2/3 cell is excused by the support-surface rule.
+bool NearSupport(const std::vector<KnownObject>& known, const CollisionExceptions& except,
+                 const Eigen::Vector3d& cell_centre) {
+  if (!except.support_surface) return false;
+  for (const auto& k : known) {
+    if (k.id == *except.support_surface) {
+      return SignedDistance(k.shape, cell_centre) <= except.support_band_m;
+    }
+  }
+  return false;
+}
+
+bool Ignored(const KnownObject& k, const CollisionExceptions& except) {
+  return except.ignore_objects.count(k.id) > 0 ||
+         (except.support_surface && *except.support_surface == k.id);
+}
+
+}  // namespace
+
+std::optional<CollisionHit> CollisionMap::CheckPoint(const Eigen::Vector3d& p,
+                                                     const CollisionExceptions& except) const {
+  if (!p.allFinite()) throw std::invalid_argument("collision map: query point is not finite");
+  for (const auto& k : known_) {
+    if (!Ignored(k, except) && Contains(k.shape, p)) {
+      return CollisionHit{CollisionLayer::kKnownObjects, k.id};
+    }
+  }
+  const auto cell_hit = [&](const VoxelSet& set) {
+    if (!set.ContainsPoint(p)) return false;
+    const Eigen::Vector3i i(static_cast<int>(set.Index(p.x())), static_cast<int>(set.Index(p.y())),
+                            static_cast<int>(set.Index(p.z())));
+    return !NearSupport(known_, except, set.Centre(i));
+  };
+  if (!except.ignore_stereo_points && cell_hit(impl_->stereo)) {
+    return CollisionHit{CollisionLayer::kStereoPoints, ""};
+  }
+  if (!except.ignore_laser_points && cell_hit(impl_->laser)) {
+    return CollisionHit{CollisionLayer::kLaserPoints, ""};
+  }
+  return std::nullopt;
+}
+
+std::optional<CollisionHit> CollisionMap::CheckSphere(const Eigen::Vector3d& c, double r,
+                                                      const CollisionExceptions& except) const {
+  if (!c.allFinite() || !(r >= 0)) {
+    throw std::invalid_argument("collision map: sphere needs a finite centre and radius >= 0");
+  }
+  for (const auto& k : known_) {
+    if (!Ignored(k, except) && SignedDistance(k.shape, c) <= r) {
+      return CollisionHit{CollisionLayer::kKnownObjects, k.id};
+    }
+  }
+  const auto any = [&](const VoxelSet& set) {
+    const double half = 0.5 * set.voxel();
+    const Eigen::Vector3d reach = Eigen::Vector3d::Constant(r);
+    return set.AnyIn(c - reach, c + reach, [&](const Eigen::Vector3d& v) {
+      return PointCubeDistance(c, v, half) <= r && !NearSupport(known_, except, v);
+    });
+  };
+  if (!except.ignore_stereo_points && any(impl_->stereo)) {
+    return CollisionHit{CollisionLayer::kStereoPoints, ""};
+  }
+  if (!except.ignore_laser_points && any(impl_->laser)) {
+    return CollisionHit{CollisionLayer::kLaserPoints, ""};
+  }
+  return std::nullopt;
+}
+
+std::optional<CollisionHit> CollisionMap::CheckBox(const OrientedBox& box,
+                                                   const CollisionExceptions& except) const {
+  for (const auto& k : known_) {
+    if (!Ignored(k, except) && Overlaps(Shape(box), k.shape)) {
+      return CollisionHit{CollisionLayer::kKnownObjects, k.id};
+    }
+  }
+  // Axis-aligned bounds of the box.
+  const Eigen::Vector3d extent = box.pose().linear().cwiseAbs() * box.half_extents();
+  const auto any = [&](const VoxelSet& set) {
+    return set.AnyIn(box.center() - extent, box.center() + extent, [&](const Eigen::Vector3d& v) {
+      return Overlaps(box, Cube(v, set.voxel())) && !NearSupport(known_, except, v);
+    });
+  };
+  if (!except.ignore_stereo_points && any(impl_->stereo)) {
+    return CollisionHit{CollisionLayer::kStereoPoints, ""};
+  }
+  if (!except.ignore_laser_points && any(impl_->laser)) {
+    return CollisionHit{CollisionLayer::kLaserPoints, ""};
+  }
+  return std::nullopt;
+}
+
+std::vector<std::string> CollisionMap::OverlappingObjects(const Shape& shape,
+                                                          double tolerance_m) const {
+  std::vector<std::string> ids;
+  for (const auto& k : known_) {
+    if (Overlaps(shape, k.shape, tolerance_m)) ids.push_back(k.id);
+  }
+  return ids;
+}
+
+void CollisionMap::WriteLaserOctree(const std::string& path) const {
+  if (!impl_->octree.writeBinaryConst(path)) {
+    throw std::runtime_error(path + ": cannot write OctoMap file");
+  }
+}
+
+std::vector<CollisionMap::DumpPoint> CollisionMap::DumpPoints(double spacing_m) const {
+  std::vector<DumpPoint> out;
+  for (const auto& k : known_) {
+    for (const auto& p : SampleSurface(k.shape, spacing_m)) {
+      out.push_back({p, CollisionLayer::kKnownObjects});
+    }
+  }
+  for (const auto& p : StereoVoxelCentres()) out.push_back({p, CollisionLayer::kStereoPoints});
+  for (const auto& p : LaserCellCentres()) out.push_back({p, CollisionLayer::kLaserPoints});
+  return out;
+}
+
+std::vector<Eigen::Vector3d> SampleSurface(const Shape& shape, double spacing_m) {
+  if (!(spacing_m > 0)) throw std::invalid_argument("SampleSurface: spacing must be positive");
+  std::vector<Eigen::Vector3d> out;
+  if (const auto* box = std::get_if<OrientedBox>(&shape)) {
+    const Eigen::Vector3d h = box->half_extents();
+    for (int axis = 0; axis < 3; ++axis) {
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      const int nu = std::max(1, static_cast<int>(std::ceil(2 * h[u] / spacing_m)));
+      const int nv = std::max(1, static_cast<int>(std::ceil(2 * h[v] / spacing_m)));
+      for (double side : {-1.0, 1.0}) {
+        for (int i = 0; i <= nu; ++i) {
+          for (int j = 0; j <= nv; ++j) {
+            Eigen::Vector3d p;
+            p[axis] = side * h[axis];
+            p[u] = -h[u] + 2 * h[u] * i / nu;
+            p[v] = -h[v] + 2 * h[v] * j / nv;
+            out.push_back(box->pose() * p);
+          }
+        }
+      }
+    }
+    return out;
+  }
+  const auto& cyl = std::get<Cylinder>(shape);
+  const double r = cyl.radius(), hh = 0.5 * cyl.height();
+  const int around = std::max(6, static_cast<int>(std::ceil(2 * M_PI * r / spacing_m)));
+  const int along = std::max(1, static_cast<int>(std::ceil(2 * hh / spacing_m)));
+  for (int i = 0; i < around; ++i) {
+    const double a = 2 * M_PI * i / around;
+    for (int j = 0; j <= along; ++j) {
+      out.push_back(cyl.pose() * Eigen::Vector3d(r * std::cos(a), r * std::sin(a), -hh + 2 * hh * j / along));
+    }
+  }
+  const int rings = std::max(1, static_cast<int>(std::ceil(r / spacing_m)));
+  for (double z : {-hh, hh}) {
+    out.push_back(cyl.pose() * Eigen::Vector3d(0, 0, z));
+    for (int k = 1; k <= rings; ++k) {
+      const double rk = r * k / rings;
+      const int n = std::max(6, static_cast<int>(std::ceil(2 * M_PI * rk / spacing_m)));
+      for (int i = 0; i < n; ++i) {
+        const double a = 2 * M_PI * i / n;
+        out.push_back(cyl.pose() * Eigen::Vector3d(rk * std::cos(a), rk * std::sin(a), z));
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace pickplace::worldmodel
