@@ -4,6 +4,7 @@ add_library(pickplace_drivers
   pcd/pcd_io.cc
   pcd/recording.cc
   pictures/cloud_image.cc
+  pictures/map_pictures.cc
   sim/raycaster.cc
   sim/simulated_pr2.cc
   sim/stereo_camera.cc

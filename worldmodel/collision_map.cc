@@ -122,7 +122,7 @@ struct CollisionMap::Impl {
 
 CollisionMap::CollisionMap(CollisionMapParams params) : params_(params) {
   if (!(params_.stereo_voxel_m > 0) || !(params_.laser_resolution_m > 0) ||
-      !(params_.known_object_margin_m >= 0) || !(params_.laser_max_range_m > 0)) {
+      !(params_.known_object_margin_m >= 0) || !(params_.laser_known_margin_m >= 0) || !(params_.laser_max_range_m > 0)) {
     throw std::invalid_argument(
         "collision map: voxel sizes and laser range must be positive, the margin non-negative");
   }
@@ -194,7 +194,7 @@ void CollisionMap::SetLaserPoints(const std::vector<Eigen::Vector3d>& p_base,
       return ((v - c).cwiseAbs().array() <= reach).all();
     });
     for (std::size_t k = 0; !covered && k < known_.size(); ++k) {
-      covered = SignedDistance(known_[k].shape, c) <= params_.known_object_margin_m;
+      covered = SignedDistance(known_[k].shape, c) <= params_.laser_known_margin_m;
     }
     if (!covered) {
       impl_->laser.Insert(c);

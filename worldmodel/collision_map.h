@@ -38,10 +38,12 @@ struct KnownObject {
 struct CollisionMapParams {
   double stereo_voxel_m = 0.01;     ///< layer 2 voxel edge
   double laser_resolution_m = 0.02;  ///< layer 3 OctoMap leaf size
-  /// Stereo points within this distance of a known object belong to it (not to layer 2); laser
-  /// cells within it of a known object are dropped from layer 3 (the object is in layer 1, and a
-  /// movable object must not be pinned down by laser cells of itself).
+  /// Stereo points within this distance of a known object belong to it (not to layer 2).
   double known_object_margin_m = 0.015;
+  /// Laser cells whose centre lies within this distance of a known object are dropped from layer
+  /// 3: the object is in layer 1, and a movable object must not be pinned down by laser cells of
+  /// itself. Wider than the stereo margin: 1 cm range noise plus half a cell.
+  double laser_known_margin_m = 0.03;
   /// Laser returns farther than this from the sensor are not inserted.
   double laser_max_range_m = 8.0;
 };

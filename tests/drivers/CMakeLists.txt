@@ -2,8 +2,10 @@ pickplace_test(drivers_test
   SOURCES
     pcd/pcd_io_test.cc
     pcd/recording_test.cc
+    pictures/cloud_image_test.cc
+    pictures/map_pictures_test.cc
     sim/raycaster_test.cc
     sim/simulated_pr2_test.cc
     sim/stereo_camera_test.cc
     sim/tilting_laser_test.cc
-  LIBS pickplace::drivers)
+  LIBS pickplace::drivers ${OpenCV_LIBS})

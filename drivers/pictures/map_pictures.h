@@ -1,0 +1,40 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "worldmodel/collision_map.h"
+#include "worldmodel/colour.h"
+
+namespace pickplace::drivers {
+
+/// A virtual camera for pictures: pose in base_link (optical convention: z forward, x right,
+/// y down), image size and horizontal field of view.
+struct PictureView {
+  Eigen::Isometry3d X_base_camera = Eigen::Isometry3d::Identity();
+  int width = 960;
+  int height = 720;
+  double horizontal_fov_rad = 1.0;
+};
+
+/// A view from behind and above the robot's head looking at `target_base`, like the seed's
+/// figures: the camera stands `distance_m` from the target, raised by `elevation_rad`.
+PictureView ViewFromRobotSide(const Eigen::Vector3d& target_base, double distance_m = 1.6,
+                              double elevation_rad = 0.55);
+
+/// Writes the collision map as a PNG: known objects green, stereo voxels grey, laser-only cells
+/// magenta (the seed's Figure 1). Throws PictureError when the file cannot be written.
+void WriteCollisionMapPicture(const worldmodel::CollisionMap& map, const PictureView& view,
+                              const std::string& path);
+
+/// Writes the known objects drawn over a stereo cloud (base_link points with their colours, or
+/// grey when `colours` is empty) as a PNG (the seed's Figure 2): object surfaces green, their edges
+/// dark green, labelled with their ids.
+void WriteKnownObjectsPicture(const std::vector<worldmodel::KnownObject>& objects,
+                              const std::vector<Eigen::Vector3d>& stereo_base,
+                              const std::vector<worldmodel::Rgb>& colours, const PictureView& view,
+                              const std::string& path);
+
+}  // namespace pickplace::drivers
