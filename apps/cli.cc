@@ -53,8 +53,7 @@ void ArgParser::Parse(const std::vector<std::string>& args) {
         values_[name] = *inline_value;
       } else {
         if (i + 1 >= args.size()) {
-          throw UsageError("option '--" + name + "' needs a value (" + it->second.value_name +
-                           ")");
+          throw UsageError("option '--" + name + "' needs a value (" + it->second.value_name + ")");
         }
         values_[name] = args[++i];
       }
@@ -64,8 +63,7 @@ void ArgParser::Parse(const std::vector<std::string>& args) {
       throw UsageError("unknown option '" + a + "' (see 'pickplace " + command_ + " --help')");
     }
     if (next_positional >= positionals_.size()) {
-      throw UsageError("unexpected argument '" + a + "' (see 'pickplace " + command_ +
-                       " --help')");
+      throw UsageError("unexpected argument '" + a + "' (see 'pickplace " + command_ + " --help')");
     }
     values_[positionals_[next_positional++].name] = a;
   }
@@ -80,7 +78,8 @@ void ArgParser::Parse(const std::vector<std::string>& args) {
 std::string ArgParser::Help() const {
   std::ostringstream s;
   s << "usage: pickplace " << command_;
-  for (const auto& p : positionals_) s << (p.required ? " " : " [") << p.name << (p.required ? "" : "]");
+  for (const auto& p : positionals_)
+    s << (p.required ? " " : " [") << p.name << (p.required ? "" : "]");
   if (!option_order_.empty()) s << " [options]";
   s << "\n\n" << summary_ << "\n";
   if (!positionals_.empty()) {
@@ -104,7 +103,8 @@ bool ArgParser::Has(const std::string& name) const { return values_.count(name) 
 
 std::string ArgParser::Get(const std::string& name) const {
   if (const auto it = values_.find(name); it != values_.end()) return it->second;
-  if (const auto it = options_.find(name); it != options_.end() && !it->second.default_value.empty()) {
+  if (const auto it = options_.find(name);
+      it != options_.end() && !it->second.default_value.empty()) {
     return it->second.default_value;
   }
   throw UsageError("missing --" + name + " (see 'pickplace " + command_ + " --help')");

@@ -20,10 +20,10 @@ namespace fs = std::filesystem;
 using drivers::sim::SimulatedCloud;
 
 struct CloudStats {
-  std::size_t points = 0;     // finite points
-  std::size_t pixels = 0;     // all points, NaN included
-  std::size_t floor = 0;      // on the floor
-  std::size_t stray = 0;      // stereo strays above the table
+  std::size_t points = 0;                         // finite points
+  std::size_t pixels = 0;                         // all points, NaN included
+  std::size_t floor = 0;                          // on the floor
+  std::size_t stray = 0;                          // stereo strays above the table
   std::map<std::string, std::size_t> per_object;  // movable objects' ids
 };
 
@@ -147,9 +147,10 @@ int RunSimulate(const std::vector<std::string>& args) {
                   o.name.c_str(), ss.per_object.at(o.id), ls.per_object.at(o.id));
     }
     std::printf("tilting laser: %zu points, %zu on the floor\n", ls.points, ls.floor);
-    std::printf("wrote %s: stereo.pcd laser.pcd scene.yaml manifest.yaml stereo.png report.json "
-                "(%.2f MB) in %.2f s (simulation %.2f s)\n",
-                out.string().c_str(), bytes / 1e6, sim_s + write_s, sim_s);
+    std::printf(
+        "wrote %s: stereo.pcd laser.pcd scene.yaml manifest.yaml stereo.png report.json "
+        "(%.2f MB) in %.2f s (simulation %.2f s)\n",
+        out.string().c_str(), bytes / 1e6, sim_s + write_s, sim_s);
   }
   return 0;
 }

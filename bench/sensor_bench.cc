@@ -29,8 +29,8 @@ void BM_StereoFrame(benchmark::State& state) {
     benchmark::DoNotOptimize(c);
   }
   state.counters["points"] = static_cast<double>(points);
-  state.counters["rays/s"] = benchmark::Counter(640.0 * 480.0 * state.iterations(),
-                                                benchmark::Counter::kIsRate);
+  state.counters["rays/s"] =
+      benchmark::Counter(640.0 * 480.0 * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_StereoFrame)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 

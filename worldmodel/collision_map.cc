@@ -36,7 +36,9 @@ class VoxelSet {
   explicit VoxelSet(double voxel) : voxel_(voxel) {}
   double voxel() const { return voxel_; }
   std::int64_t Index(double c) const { return static_cast<std::int64_t>(std::floor(c / voxel_)); }
-  void Insert(const Eigen::Vector3d& p) { keys_.insert(Pack(Index(p.x()), Index(p.y()), Index(p.z()))); }
+  void Insert(const Eigen::Vector3d& p) {
+    keys_.insert(Pack(Index(p.x()), Index(p.y()), Index(p.z())));
+  }
   bool ContainsCell(std::int64_t x, std::int64_t y, std::int64_t z) const {
     return keys_.count(Pack(x, y, z)) > 0;
   }
@@ -63,8 +65,8 @@ class VoxelSet {
       // A large query region: scan the occupied cells instead of the region.
       for (const auto k : keys_) {
         const Eigen::Vector3i i = Unpack(k);
-        if (i.x() >= x0 && i.x() <= x1 && i.y() >= y0 && i.y() <= y1 && i.z() >= z0 && i.z() <= z1 &&
-            f(Centre(i))) {
+        if (i.x() >= x0 && i.x() <= x1 && i.y() >= y0 && i.y() <= y1 && i.z() >= z0 &&
+            i.z() <= z1 && f(Centre(i))) {
           return true;
         }
       }
@@ -74,7 +76,8 @@ class VoxelSet {
       for (std::int64_t y = y0; y <= y1; ++y) {
         for (std::int64_t z = z0; z <= z1; ++z) {
           if (ContainsCell(x, y, z) &&
-              f(Centre(Eigen::Vector3i(static_cast<int>(x), static_cast<int>(y), static_cast<int>(z))))) {
+              f(Centre(Eigen::Vector3i(static_cast<int>(x), static_cast<int>(y),
+                                       static_cast<int>(z))))) {
             return true;
           }
         }
@@ -122,7 +125,8 @@ struct CollisionMap::Impl {
 
 CollisionMap::CollisionMap(CollisionMapParams params) : params_(params) {
   if (!(params_.stereo_voxel_m > 0) || !(params_.laser_resolution_m > 0) ||
-      !(params_.known_object_margin_m >= 0) || !(params_.laser_known_margin_m >= 0) || !(params_.laser_max_range_m > 0)) {
+      !(params_.known_object_margin_m >= 0) || !(params_.laser_known_margin_m >= 0) ||
+      !(params_.laser_max_range_m > 0)) {
     throw std::invalid_argument(
         "collision map: voxel sizes and laser range must be positive, the margin non-negative");
   }
@@ -133,7 +137,9 @@ CollisionMap::~CollisionMap() = default;
 CollisionMap::CollisionMap(CollisionMap&&) noexcept = default;
 CollisionMap& CollisionMap::operator=(CollisionMap&&) noexcept = default;
 
-void CollisionMap::SetKnownObjects(std::vector<KnownObject> objects) { known_ = std::move(objects); }
+void CollisionMap::SetKnownObjects(std::vector<KnownObject> objects) {
+  known_ = std::move(objects);
+}
 
 const KnownObject* CollisionMap::FindKnownObject(const std::string& id) const {
   for (const auto& k : known_) {
@@ -370,7 +376,8 @@ std::vector<Eigen::Vector3d> SampleSurface(const Shape& shape, double spacing_m)
   for (int i = 0; i < around; ++i) {
     const double a = 2 * M_PI * i / around;
     for (int j = 0; j <= along; ++j) {
-      out.push_back(cyl.pose() * Eigen::Vector3d(r * std::cos(a), r * std::sin(a), -hh + 2 * hh * j / along));
+      out.push_back(cyl.pose() *
+                    Eigen::Vector3d(r * std::cos(a), r * std::sin(a), -hh + 2 * hh * j / along));
     }
   }
   const int rings = std::max(1, static_cast<int>(std::ceil(r / spacing_m)));

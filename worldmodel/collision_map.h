@@ -36,7 +36,7 @@ struct KnownObject {
 
 /// Resolutions and margins of the map; printed in reports.
 struct CollisionMapParams {
-  double stereo_voxel_m = 0.01;     ///< layer 2 voxel edge
+  double stereo_voxel_m = 0.01;      ///< layer 2 voxel edge
   double laser_resolution_m = 0.02;  ///< layer 3 OctoMap leaf size
   /// Stereo points within this distance of a known object belong to it (not to layer 2).
   double known_object_margin_m = 0.015;
@@ -112,7 +112,8 @@ class CollisionMap {
                                        const CollisionExceptions& except = {}) const;
   /// Every known object a shape overlaps (regardless of exceptions): the "what does this sweep
   /// through" question of trajectory validity.
-  std::vector<std::string> OverlappingObjects(const Shape& shape_base, double tolerance_m = 0.0) const;
+  std::vector<std::string> OverlappingObjects(const Shape& shape_base,
+                                              double tolerance_m = 0.0) const;
 
   /// Writes layer 3 as an OctoMap binary tree (.bt, opens in octovis). Throws std::runtime_error
   /// when the file cannot be written.

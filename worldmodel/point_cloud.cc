@@ -19,8 +19,8 @@ void PointCloud::Validate() const {
                                 std::to_string(points.size()) + " points");
   }
   if (!colours.empty() && colours.size() != points.size()) {
-    throw std::invalid_argument("point cloud: " + std::to_string(colours.size()) +
-                                " colours for " + std::to_string(points.size()) + " points");
+    throw std::invalid_argument("point cloud: " + std::to_string(colours.size()) + " colours for " +
+                                std::to_string(points.size()) + " points");
   }
   if (!IsRigidTransform(X_base_sensor, 1e-4)) {
     throw std::invalid_argument("point cloud: sensor pose is not a finite rigid transform");

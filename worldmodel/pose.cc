@@ -28,11 +28,10 @@ Eigen::Vector3d RpyFromRotation(const Eigen::Matrix3d& R) {
   // to what Rx(roll) and Ry(pitch) leave, so that any error in roll is absorbed and the rotation
   // is reproduced to rounding everywhere.
   const double roll = cos_pitch < 1e-12 ? 0.0 : std::atan2(R(2, 1), R(2, 2));
-  const Eigen::Matrix3d Rz =
-      R * (Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-           Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-              .toRotationMatrix()
-              .transpose();
+  const Eigen::Matrix3d Rz = R * (Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                                  Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+                                     .toRotationMatrix()
+                                     .transpose();
   return {roll, pitch, std::atan2(Rz(1, 0), Rz(0, 0))};
 }
 

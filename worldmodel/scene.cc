@@ -38,17 +38,17 @@ std::vector<Solid> TableSolids(const TableSpec& table) {
     throw std::invalid_argument("table: leg width must be positive and fit under the top");
   }
   std::vector<Solid> solids;
-  solids.push_back(Part("table_top", SolidKind::kTable, table.X_world_table, table.size,
-                        table.colour));
+  solids.push_back(
+      Part("table_top", SolidKind::kTable, table.X_world_table, table.size, table.colour));
   const double ax = 0.5 * (table.size.x() - lw);
   const double ay = 0.5 * (table.size.y() - lw);
   const double leg_centre_z = -0.5 * table.size.z() - 0.5 * slab_bottom;
   const double signs[4][2] = {{1, 1}, {1, -1}, {-1, 1}, {-1, -1}};
   for (int i = 0; i < 4; ++i) {
-    solids.push_back(Part("table_leg" + std::to_string(i), SolidKind::kTable,
-                          Offset(table.X_world_table,
-                                 {signs[i][0] * ax, signs[i][1] * ay, leg_centre_z}),
-                          {lw, lw, slab_bottom}, table.colour));
+    solids.push_back(
+        Part("table_leg" + std::to_string(i), SolidKind::kTable,
+             Offset(table.X_world_table, {signs[i][0] * ax, signs[i][1] * ay, leg_centre_z}),
+             {lw, lw, slab_bottom}, table.colour));
   }
   return solids;
 }
@@ -73,8 +73,8 @@ std::vector<Solid> CabinetSolids(const CabinetSpec& cabinet) {
   const Rgb c = cabinet.colour;
   solids.push_back(Part("cabinet_left", SolidKind::kCabinet, Offset(X, {0, 0.5 * (w - t), h / 2}),
                         {d, t, h}, c));
-  solids.push_back(Part("cabinet_right", SolidKind::kCabinet,
-                        Offset(X, {0, -0.5 * (w - t), h / 2}), {d, t, h}, c));
+  solids.push_back(Part("cabinet_right", SolidKind::kCabinet, Offset(X, {0, -0.5 * (w - t), h / 2}),
+                        {d, t, h}, c));
   solids.push_back(Part("cabinet_top", SolidKind::kCabinet, Offset(X, {inner_x, 0, h - t / 2}),
                         {inner_d, inner_w, t}, c));
   for (std::size_t i = 0; i < cabinet.shelf_heights_m.size(); ++i) {

@@ -60,9 +60,9 @@ struct SceneObject {
 struct RobotSpec {
   /// Pose of base_footprint in world (the floor under the robot's centre).
   Eigen::Isometry3d X_world_footprint = Eigen::Isometry3d::Identity();
-  double torso_m = 0.0;      ///< torso_lift_joint
-  double head_pan = 0.0;     ///< head_pan_joint, radians
-  double head_tilt = 0.0;    ///< head_tilt_joint, radians, positive looks down
+  double torso_m = 0.0;               ///< torso_lift_joint
+  double head_pan = 0.0;              ///< head_pan_joint, radians
+  double head_tilt = 0.0;             ///< head_tilt_joint, radians, positive looks down
   std::array<double, 7> right_arm{};  ///< r_shoulder_pan ... r_wrist_roll, radians
   std::array<double, 7> left_arm{};   ///< l_shoulder_pan ... l_wrist_roll, radians
   double right_gripper_m = 0.0;       ///< gripper opening, metres

@@ -1,8 +1,8 @@
 #include "drivers/pcd/pcd_io.h"
 
 #include <cmath>
-#include <cstring>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -65,8 +65,8 @@ void Write(const PointCloud& cloud, const std::vector<std::uint32_t>* labels,
     std::uint32_t o = 12;
     if (colours) {
       const Rgb c = cloud.colours[i];
-      const std::uint32_t packed = (static_cast<std::uint32_t>(c.r) << 16) |
-                                   (static_cast<std::uint32_t>(c.g) << 8) | c.b;
+      const std::uint32_t packed =
+          (static_cast<std::uint32_t>(c.r) << 16) | (static_cast<std::uint32_t>(c.g) << 8) | c.b;
       std::memcpy(out + o, &packed, 4);
       o += 4;
     }
@@ -111,13 +111,15 @@ const pcl::PCLPointField* FindField(const pcl::PCLPointCloud2& msg, const std::s
 void CheckPcdFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw PcdError(path + ": cannot open");
-  const auto bad = [&](const std::string& why) { return PcdError(path + ": not a valid PCD file: " + why); };
+  const auto bad = [&](const std::string& why) {
+    return PcdError(path + ": not a valid PCD file: " + why);
+  };
   std::vector<std::string> fields, sizes, types, counts;
   long long width = -1, height = -1, points = -1;
   std::string data;
   std::string line;
-  const std::vector<std::string> order = {"VERSION", "FIELDS", "SIZE", "TYPE", "COUNT", "WIDTH",
-                                          "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+  const std::vector<std::string> order = {"VERSION", "FIELDS", "SIZE",      "TYPE",   "COUNT",
+                                          "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
   std::size_t next = 0;
   while (data.empty() && std::getline(in, line)) {
     if (line.empty() || line[0] == '#') continue;
@@ -135,7 +137,8 @@ void CheckPcdFile(const std::string& path) {
       if (values.size() != 1) throw bad(what + " needs one value");
       char* end = nullptr;
       const long long v = std::strtoll(values[0].c_str(), &end, 10);
-      if (*end != '\0' || v < 0 || v > (1LL << 32)) throw bad(what + " must be a non-negative integer");
+      if (*end != '\0' || v < 0 || v > (1LL << 32))
+        throw bad(what + " must be a non-negative integer");
       return v;
     };
     if (key == "FIELDS") fields = values;
@@ -170,7 +173,8 @@ void CheckPcdFile(const std::string& path) {
     if (!counts.empty()) {
       char* end = nullptr;
       count = std::strtoll(counts[i].c_str(), &end, 10);
-      if (*end != '\0' || count < 1 || count > 100000) throw bad("field " + fields[i] + " has a bad COUNT");
+      if (*end != '\0' || count < 1 || count > 100000)
+        throw bad("field " + fields[i] + " has a bad COUNT");
     }
     point_step += count * std::stoll(sizes[i]);
   }
@@ -183,7 +187,8 @@ void CheckPcdFile(const std::string& path) {
     if (file_size - body < n * point_step) throw bad("truncated: the header promises more data");
     return;
   }
-  if (data != "binary_compressed") throw bad("DATA " + data + " (ascii, binary or binary_compressed expected)");
+  if (data != "binary_compressed")
+    throw bad("DATA " + data + " (ascii, binary or binary_compressed expected)");
   in.seekg(body);
   std::uint32_t sizes_le[2] = {0, 0};
   in.read(reinterpret_cast<char*>(sizes_le), sizeof(sizes_le));
@@ -227,7 +232,8 @@ void WriteLabelledPcd(const PointCloud& cloud, const std::vector<std::uint32_t>&
 PcdContents ReadPcd(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw PcdError(path + ": no such file");
-  if (std::filesystem::is_directory(path, ec)) throw PcdError(path + ": is a folder, not a PCD file");
+  if (std::filesystem::is_directory(path, ec))
+    throw PcdError(path + ": is a folder, not a PCD file");
   CheckPcdFile(path);
   QuietPcl();
   pcl::PCLPointCloud2 msg;

@@ -115,10 +115,12 @@ RecordingManifest ReadManifest(const std::string& path) {
     if (!frames[i].IsMap()) throw RecordingError(where + ": expected a map");
     RecordingFrame f;
     f.stereo_file = Get<std::string>(frames[i], "stereo", where, "a PCD file name");
-    if (frames[i]["laser"]) f.laser_file = Get<std::string>(frames[i], "laser", where, "a PCD file name");
+    if (frames[i]["laser"])
+      f.laser_file = Get<std::string>(frames[i], "laser", where, "a PCD file name");
     if (frames[i]["stamp"]) f.stamp_s = Get<double>(frames[i], "stamp", where, "seconds");
     if (const YAML::Node j = frames[i]["joints"]) {
-      f.joints.names = Get<std::vector<std::string>>(j, "names", where + ".joints", "a list of names");
+      f.joints.names =
+          Get<std::vector<std::string>>(j, "names", where + ".joints", "a list of names");
       f.joints.positions =
           Get<std::vector<double>>(j, "positions", where + ".joints", "a list of numbers");
       if (f.joints.names.size() != f.joints.positions.size()) {

@@ -21,12 +21,14 @@ class Canvas {
         X_camera_base_(view.X_base_camera.inverse()),
         f_(0.5 * view.width / std::tan(0.5 * view.horizontal_fov_rad)),
         image_(view.height, view.width, CV_8UC3, cv::Scalar(255, 255, 255)),
-        depth_(view.height, view.width, CV_32F, cv::Scalar(std::numeric_limits<float>::infinity())) {}
+        depth_(view.height, view.width, CV_32F,
+               cv::Scalar(std::numeric_limits<float>::infinity())) {}
 
   bool Project(const Eigen::Vector3d& p_base, cv::Point2d* uv, double* z) const {
     const Eigen::Vector3d p = X_camera_base_ * p_base;
     if (p.z() < 0.05) return false;
-    *uv = cv::Point2d(0.5 * view_.width + f_ * p.x() / p.z(), 0.5 * view_.height + f_ * p.y() / p.z());
+    *uv = cv::Point2d(0.5 * view_.width + f_ * p.x() / p.z(),
+                      0.5 * view_.height + f_ * p.y() / p.z());
     *z = p.z();
     return true;
   }
@@ -67,8 +69,8 @@ class Canvas {
   void Legend(const std::vector<std::pair<std::string, cv::Vec3b>>& items) {
     int y = 22;
     for (const auto& [label, colour] : items) {
-      cv::rectangle(image_, cv::Rect(12, y - 11, 14, 14), cv::Scalar(colour[0], colour[1], colour[2]),
-                    cv::FILLED);
+      cv::rectangle(image_, cv::Rect(12, y - 11, 14, 14),
+                    cv::Scalar(colour[0], colour[1], colour[2]), cv::FILLED);
       cv::putText(image_, label, cv::Point(32, y), cv::FONT_HERSHEY_SIMPLEX, 0.5,
                   cv::Scalar(30, 30, 30), 1, cv::LINE_AA);
       y += 20;
@@ -93,7 +95,7 @@ class Canvas {
   cv::Mat depth_;
 };
 
-const cv::Vec3b kGreen(60, 170, 40);      // BGR
+const cv::Vec3b kGreen(60, 170, 40);  // BGR
 const cv::Vec3b kGrey(150, 150, 150);
 const cv::Vec3b kMagenta(200, 40, 210);
 
@@ -113,9 +115,10 @@ void DrawEdges(Canvas& canvas, const worldmodel::Shape& shape, const cv::Scalar&
   for (double z : {-0.5 * cyl.height(), 0.5 * cyl.height()}) {
     for (int i = 0; i < n; ++i) {
       const double a0 = 2 * M_PI * i / n, a1 = 2 * M_PI * (i + 1) / n;
-      canvas.Line(cyl.pose() * Eigen::Vector3d(cyl.radius() * std::cos(a0), cyl.radius() * std::sin(a0), z),
-                  cyl.pose() * Eigen::Vector3d(cyl.radius() * std::cos(a1), cyl.radius() * std::sin(a1), z),
-                  bgr);
+      canvas.Line(
+          cyl.pose() * Eigen::Vector3d(cyl.radius() * std::cos(a0), cyl.radius() * std::sin(a0), z),
+          cyl.pose() * Eigen::Vector3d(cyl.radius() * std::cos(a1), cyl.radius() * std::sin(a1), z),
+          bgr);
     }
   }
 }
@@ -125,12 +128,12 @@ void DrawEdges(Canvas& canvas, const worldmodel::Shape& shape, const cv::Scalar&
 PictureView ViewFromRobotSide(const Eigen::Vector3d& target, double distance_m,
                               double elevation_rad) {
   // Behind the target along -x of base_link, raised: the robot's own point of view, pulled back.
-  const Eigen::Vector3d eye =
-      target + distance_m * Eigen::Vector3d(-std::cos(elevation_rad), 0.25 * std::cos(elevation_rad),
-                                            std::sin(elevation_rad));
+  const Eigen::Vector3d eye = target + distance_m * Eigen::Vector3d(-std::cos(elevation_rad),
+                                                                    0.25 * std::cos(elevation_rad),
+                                                                    std::sin(elevation_rad));
   const Eigen::Vector3d z = (target - eye).normalized();
   const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();  // image right
-  const Eigen::Vector3d y = z.cross(x);                                        // image down
+  const Eigen::Vector3d y = z.cross(x);                                      // image down
   PictureView view;
   view.X_base_camera.linear().col(0) = x;
   view.X_base_camera.linear().col(1) = y;
@@ -167,8 +170,8 @@ void WriteKnownObjectsPicture(const std::vector<worldmodel::KnownObject>& object
   Canvas canvas(view);
   for (std::size_t i = 0; i < stereo.size(); ++i) {
     if (!stereo[i].allFinite()) continue;
-    const cv::Vec3b bgr = colours.empty() ? kGrey
-                                          : cv::Vec3b(colours[i].b, colours[i].g, colours[i].r);
+    const cv::Vec3b bgr =
+        colours.empty() ? kGrey : cv::Vec3b(colours[i].b, colours[i].g, colours[i].r);
     canvas.Splat(stereo[i], 0.004, bgr);
   }
   for (const auto& o : objects) {

@@ -10,7 +10,8 @@ namespace pickplace::drivers::sim {
 /// the work and the output stays deterministic). SplitMix64 mixing (Steele et al. 2014).
 class HashNoise {
  public:
-  HashNoise(std::uint64_t seed, std::uint64_t key) : state_(Mix(seed ^ Mix(key + 0x9e3779b97f4a7c15ULL))) {}
+  HashNoise(std::uint64_t seed, std::uint64_t key)
+      : state_(Mix(seed ^ Mix(key + 0x9e3779b97f4a7c15ULL))) {}
 
   std::uint64_t NextU64() {
     state_ += 0x9e3779b97f4a7c15ULL;

@@ -11,9 +11,9 @@ namespace pickplace::drivers::sim {
 
 /// Where a ray first meets a solid.
 struct RayHit {
-  double range_m = 0.0;       ///< distance along the (unit) ray
-  Eigen::Vector3d normal;     ///< outward unit surface normal at the hit, world frame
-  int solid = -1;             ///< index into the solids the caster was built from; -1 = floor
+  double range_m = 0.0;    ///< distance along the (unit) ray
+  Eigen::Vector3d normal;  ///< outward unit surface normal at the hit, world frame
+  int solid = -1;          ///< index into the solids the caster was built from; -1 = floor
 };
 
 /// Exact ray casting against a scene's boxes and cylinders (slab test in each box's frame,

@@ -29,9 +29,9 @@ Eigen::Isometry3d SimulatedPr2::StereoPose() const {
 
 SimulatedCloud SimulatedPr2::CaptureStereo() {
   const Eigen::Isometry3d X_base_optical = StereoPose();
-  SimulatedCloud c = SimulateStereo(*raycaster_, BasePose() * X_base_optical, X_base_optical,
-                                    table_solid_, params_.stereo,
-                                    seed_ ^ (kStereoStream + 0x100000000ULL * stereo_count_++));
+  SimulatedCloud c =
+      SimulateStereo(*raycaster_, BasePose() * X_base_optical, X_base_optical, table_solid_,
+                     params_.stereo, seed_ ^ (kStereoStream + 0x100000000ULL * stereo_count_++));
   c.cloud.stamp_s = now_s_;
   return c;
 }

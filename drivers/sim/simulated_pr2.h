@@ -16,7 +16,8 @@ namespace pickplace::drivers::sim {
 struct SensorSimParams {
   StereoParams stereo;
   LaserParams laser;
-  double floor_half_size_m = 6.0;  ///< the floor is a square of this half size around the world origin
+  double floor_half_size_m =
+      6.0;  ///< the floor is a square of this half size around the world origin
 };
 
 /// A PR2 standing in a scene: it senses the true scene with its narrow stereo camera and tilting

@@ -48,12 +48,13 @@ SimulatedCloud SimulateStereo(const Raycaster& world, const Eigen::Isometry3d& X
         HashNoise rng(seed, i);
         const Eigen::Vector3d ray_optical((u - K.cx) / K.focal_px, (v - K.cy) / K.focal_px, 1.0);
         const Eigen::Vector3d dir = (R * ray_optical).normalized();
-        const auto hit = world.Cast(origin, dir, params.max_range_m * ray_optical.norm(),
-                                    params.min_range_m);
+        const auto hit =
+            world.Cast(origin, dir, params.max_range_m * ray_optical.norm(), params.min_range_m);
         if (!hit) continue;
         const double cos_incidence = std::abs(hit->normal.dot(dir));
         if (cos_incidence < params.keep_cos) {
-          const double keep = (cos_incidence - params.drop_cos) / (params.keep_cos - params.drop_cos);
+          const double keep =
+              (cos_incidence - params.drop_cos) / (params.keep_cos - params.drop_cos);
           if (rng.Uniform() >= keep) continue;
         }
         const Eigen::Vector3d p_world = origin + hit->range_m * dir;

@@ -25,10 +25,9 @@ SimulatedCloud SimulateLaserSweep(const Raycaster& world, const Eigen::Isometry3
   out.cloud.frame_id = "laser_tilt_mount_link";
   out.cloud.stamp_s = 0.5 * params.sweep_duration_s;
   for (int s = 0; s < params.scans; ++s) {
-    const double tilt =
-        params.scans == 1 ? tilt_mid
-                          : params.tilt_min + (params.tilt_max - params.tilt_min) * s /
-                                                  (params.scans - 1);
+    const double tilt = params.scans == 1 ? tilt_mid
+                                          : params.tilt_min + (params.tilt_max - params.tilt_min) *
+                                                                  s / (params.scans - 1);
     const Eigen::Isometry3d X_base_mount = worldmodel::LaserTiltMountPose(torso_m, tilt);
     const Eigen::Isometry3d X_world_mount = X_world_base * X_base_mount;
     const Eigen::Vector3d origin = X_world_mount.translation();

@@ -77,12 +77,13 @@ TEST_F(PickplaceCommandTest, BadArgumentsGiveOneLineAndStatusTwo) {
     EXPECT_EQ(r.status, 2) << args << ": " << r.out;
     EXPECT_EQ(Lines(r.out), 1u) << args << ": " << r.out;
   }
-  EXPECT_NE(RunPickplace("simulate --bogus").out.find("unknown option '--bogus'"), std::string::npos);
+  EXPECT_NE(RunPickplace("simulate --bogus").out.find("unknown option '--bogus'"),
+            std::string::npos);
 }
 
 TEST_F(PickplaceCommandTest, BadInputFilesGiveOneLineAndStatusOne) {
   const Result missing = RunPickplace("simulate --quiet --scene " + (dir_ / "nope.yaml").string() +
-                             " --out " + dir_.string());
+                                      " --out " + dir_.string());
   EXPECT_EQ(missing.status, 1);
   EXPECT_EQ(Lines(missing.out), 1u) << missing.out;
   EXPECT_NE(missing.out.find("nope.yaml"), std::string::npos);

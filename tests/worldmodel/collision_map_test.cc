@@ -33,9 +33,9 @@ CollisionMap MapWithLayers() {
   for (double z = 0.8025; z < 1.0; z += 0.005) stereo.emplace_back(0.705, 0.305, z);
   map.SetStereoPoints(stereo);
   std::vector<Eigen::Vector3d> laser;
-  for (double x = 0.2; x < 2.0; x += 0.01) laser.emplace_back(x, 0.5, 0.0);  // the floor
+  for (double x = 0.2; x < 2.0; x += 0.01) laser.emplace_back(x, 0.5, 0.0);          // the floor
   for (double z = 0.8025; z < 1.0; z += 0.005) laser.emplace_back(0.705, 0.305, z);  // stereo too
-  laser.emplace_back(0.9, -0.1, 0.8);                                         // on the can
+  laser.emplace_back(0.9, -0.1, 0.8);                                                // on the can
   map.SetLaserPoints(laser, {0.05, 0, 1.0});
   return map;
 }
@@ -134,7 +134,8 @@ TEST(CollisionMapTest, OctreeFileOpensWithOctoMap) {
   EXPECT_DOUBLE_EQ(tree.getResolution(), 0.02);
   tree.expand();
   std::size_t occupied = 0;
-  for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it) occupied += tree.isNodeOccupied(*it);
+  for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it)
+    occupied += tree.isNodeOccupied(*it);
   EXPECT_EQ(occupied, map.laser_cell_count());
   std::filesystem::remove(path);
   EXPECT_THROW(map.WriteLaserOctree("/no/such/folder/x.bt"), std::runtime_error);

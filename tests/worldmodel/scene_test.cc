@@ -100,9 +100,10 @@ TEST(SceneTest, SceneSolidsListsTableCabinetThenObjectsAndFindsByName) {
   s.name = "t";
   s.table = Table();
   s.cabinet = Cabinet();
-  s.objects.push_back({"thing0", "can", Cylinder(MakePose(0.85, -0.1, 0.79), 0.03, 0.08),
-                       Rgb{1, 2, 3}, true});
-  s.regions.push_back({"loc", RegionKind::kGoal, OrientedBox(MakePose(0.85, -0.1, 0.79), {0.05, 0.05, 0.05})});
+  s.objects.push_back(
+      {"thing0", "can", Cylinder(MakePose(0.85, -0.1, 0.79), 0.03, 0.08), Rgb{1, 2, 3}, true});
+  s.regions.push_back(
+      {"loc", RegionKind::kGoal, OrientedBox(MakePose(0.85, -0.1, 0.79), {0.05, 0.05, 0.05})});
   const auto solids = SceneSolids(s);
   ASSERT_EQ(solids.size(), 10u);
   EXPECT_EQ(solids.back().id, "thing0");

@@ -235,11 +235,10 @@ TEST(SceneYamlTest, RewritingParsedTextReproducesIt) {
   Scene scene = FullScene();
   // Near gimbal lock roll and yaw are ill-conditioned, so the text of those two regions (pitch at
   // and 1e-7 short of pi/2) may change in its last digits (the pose does not, see above).
-  scene.regions.erase(std::remove_if(scene.regions.begin(), scene.regions.end(),
-                                     [](const Region& r) {
-                                       return r.name == "lock" || r.name == "park";
-                                     }),
-                      scene.regions.end());
+  scene.regions.erase(
+      std::remove_if(scene.regions.begin(), scene.regions.end(),
+                     [](const Region& r) { return r.name == "lock" || r.name == "park"; }),
+      scene.regions.end());
   const std::string text = SceneToYaml(scene);
   EXPECT_EQ(SceneToYaml(ParseScene(text, "round trip")), text);
 }

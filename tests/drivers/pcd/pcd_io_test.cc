@@ -64,9 +64,9 @@ void ExpectSameCloud(const PointCloud& a, const PointCloud& b, float tolerance) 
 
 TEST_F(PcdIoTest, RoundTripsOrganizedColouredCloudsInEveryEncoding) {
   const PointCloud c = OrganizedCloud();
-  for (auto [encoding, tolerance] : {std::pair{PcdEncoding::kBinaryCompressed, 0.0f},
-                                     std::pair{PcdEncoding::kBinary, 0.0f},
-                                     std::pair{PcdEncoding::kAscii, 1e-6f}}) {
+  for (auto [encoding, tolerance] :
+       {std::pair{PcdEncoding::kBinaryCompressed, 0.0f}, std::pair{PcdEncoding::kBinary, 0.0f},
+        std::pair{PcdEncoding::kAscii, 1e-6f}}) {
     const std::string path = Path("c.pcd");
     WritePcd(c, path, encoding);
     const PcdContents back = ReadPcd(path);

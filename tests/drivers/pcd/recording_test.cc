@@ -88,9 +88,7 @@ TEST_F(RecordingTest, BrokenRecordingsSayWhatIsWrong) {
   } catch (const RecordingError& e) {
     EXPECT_NE(std::string(e.what()).find("manifest.yaml"), std::string::npos);
   }
-  auto manifest = [&](const std::string& text) {
-    std::ofstream(dir_ / "manifest.yaml") << text;
-  };
+  auto manifest = [&](const std::string& text) { std::ofstream(dir_ / "manifest.yaml") << text; };
   manifest("format: pickplace-recording\nversion: 7\nframes: [{stereo: s.pcd}]\n");
   EXPECT_THROW(ReadRecording(dir_.string()), RecordingError);
   manifest("format: pickplace-recording\nversion: 1\nframes: [{laser: l.pcd}]\n");

@@ -14,9 +14,11 @@ TEST(CloudImageTest, ColoursLeftDepthRightNoPointsBlack) {
   c.width = 4;
   c.height = 2;
   const float nan = std::nanf("");
-  c.points = {{0, 0, 1}, {0, 0, 2}, {nan, nan, nan}, {0, 0, 1}, {0, 0, 1}, {0, 0, 1}, {0, 0, 1}, {0, 0, 3}};
+  c.points = {{0, 0, 1}, {0, 0, 2}, {nan, nan, nan}, {0, 0, 1},
+              {0, 0, 1}, {0, 0, 1}, {0, 0, 1},       {0, 0, 3}};
   c.colours.assign(8, worldmodel::Rgb{255, 0, 0});
-  const std::string path = (std::filesystem::temp_directory_path() / "cloud_image_test.png").string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "cloud_image_test.png").string();
   WriteCameraPicture(c, path);
   const cv::Mat img = cv::imread(path);
   ASSERT_EQ(img.cols, 8);

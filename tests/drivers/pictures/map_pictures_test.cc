@@ -32,7 +32,7 @@ TruthMap BuildTruthMap() {
   for (const auto& s : robot.raycaster().solids()) {
     known.push_back({s.id,
                      s.kind == worldmodel::SolidKind::kObject ? worldmodel::KnownKind::kObject
-                                                             : worldmodel::KnownKind::kCabinet,
+                                                              : worldmodel::KnownKind::kCabinet,
                      worldmodel::TransformShape(s.shape, X_base_world), s.movable});
   }
   t.map.SetKnownObjects(known);
@@ -75,9 +75,9 @@ TEST(MapPicturesTest, CollisionMapPictureShowsAllThreeLayersInTheirColours) {
   ASSERT_FALSE(img.empty());
   EXPECT_EQ(img.cols, 960);
   EXPECT_EQ(img.rows, 720);
-  EXPECT_GT(CountPixels(img, cv::Vec3b(60, 170, 40), 2), 20000u);   // known objects
-  EXPECT_GT(CountPixels(img, cv::Vec3b(200, 40, 210), 2), 2000u);   // laser only
-  EXPECT_GT(CountPixels(img, cv::Vec3b(150, 150, 150), 2), 20u);    // stray stereo points
+  EXPECT_GT(CountPixels(img, cv::Vec3b(60, 170, 40), 2), 20000u);  // known objects
+  EXPECT_GT(CountPixels(img, cv::Vec3b(200, 40, 210), 2), 2000u);  // laser only
+  EXPECT_GT(CountPixels(img, cv::Vec3b(150, 150, 150), 2), 20u);   // stray stereo points
 }
 
 TEST(MapPicturesTest, KnownObjectsPictureDrawsTheStereoCloudAndObjectEdges) {

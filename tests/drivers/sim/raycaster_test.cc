@@ -31,7 +31,7 @@ TEST(RaycasterTest, HitsABoxFaceWithItsNormal) {
   EXPECT_TRUE(hit->normal.isApprox(Eigen::Vector3d(-1, 0, 0)));
   EXPECT_EQ(hit->solid, 0);
   EXPECT_FALSE(rc.Cast({0, 0, 1}, {-1, 0, 0}, 10).has_value());
-  EXPECT_FALSE(rc.Cast({0, 0, 1}, {1, 0, 0}, 1.4).has_value());  // beyond max range
+  EXPECT_FALSE(rc.Cast({0, 0, 1}, {1, 0, 0}, 1.4).has_value());      // beyond max range
   EXPECT_FALSE(rc.Cast({0, 0, 1}, {1, 0, 0}, 10, 1.6).has_value());  // entry before min range
 }
 
@@ -75,7 +75,8 @@ double SphereTrace(const std::vector<Solid>& solids, const Eigen::Vector3d& o,
   double t = 0;
   for (int i = 0; i < 200000 && t < max_range; ++i) {
     double dist = 1e9;
-    for (const auto& s : solids) dist = std::min(dist, worldmodel::SignedDistance(s.shape, o + t * d));
+    for (const auto& s : solids)
+      dist = std::min(dist, worldmodel::SignedDistance(s.shape, o + t * d));
     if (dist < 1e-9) return t;
     t += dist;
   }

@@ -15,7 +15,8 @@ inline worldmodel::Scene SwapScene() {
 inline double DistanceToSurface(const std::vector<worldmodel::Solid>& solids,
                                 const Eigen::Vector3d& p_world, double floor_half_size) {
   double d = 1e9;
-  for (const auto& s : solids) d = std::min(d, std::abs(worldmodel::SignedDistance(s.shape, p_world)));
+  for (const auto& s : solids)
+    d = std::min(d, std::abs(worldmodel::SignedDistance(s.shape, p_world)));
   // Range noise may carry a point from the floor's very edge just past it.
   const double edge = floor_half_size + 0.1;
   if (std::abs(p_world.x()) <= edge && std::abs(p_world.y()) <= edge) {

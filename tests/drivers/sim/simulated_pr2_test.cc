@@ -50,7 +50,8 @@ TEST(SimulatedPr2Test, StereoFrameSeesTheCabinetFromTheHead) {
   const auto c = robot.CaptureStereo();
   const auto& solids = robot.raycaster().solids();
   std::size_t cabinet = 0;
-  for (int t : c.truth_solid) cabinet += t >= 0 && solids[t].kind == worldmodel::SolidKind::kCabinet;
+  for (int t : c.truth_solid)
+    cabinet += t >= 0 && solids[t].kind == worldmodel::SolidKind::kCabinet;
   EXPECT_GT(cabinet, 10000u);
 }
 

@@ -78,7 +78,8 @@ TEST_F(SwapStereoTest, DepthNoiseHasTheModelledSpread) {
   std::size_t n = 0;
   for (std::size_t i = 0; i < c.size(); i += 7) {
     if (!c.points[i].allFinite() || frame_->truth_stray[i]) continue;
-    const Eigen::Vector3d dir = (X_world_optical.linear() * c.points[i].cast<double>()).normalized();
+    const Eigen::Vector3d dir =
+        (X_world_optical.linear() * c.points[i].cast<double>()).normalized();
     const auto hit = robot_->raycaster().Cast(X_world_optical.translation(), dir, 10.0);
     ASSERT_TRUE(hit.has_value());
     const double residual = c.points[i].cast<double>().norm() - hit->range_m;
@@ -185,15 +186,19 @@ TEST(StereoCameraTest, GrazingSurfacesLeaveHolesAndFacingSurfacesDoNot) {
   p.intrinsics.focal_px = 77.25;
   p.require_right_camera = false;
   p.stray_fraction = 0;
-  const worldmodel::Solid facing{"wall", worldmodel::SolidKind::kObject,
+  const worldmodel::Solid facing{"wall",
+                                 worldmodel::SolidKind::kObject,
                                  worldmodel::OrientedBox(MakePose(0, 0, 1.05), {5, 5, 0.05}),
-                                 {}, false};
+                                 {},
+                                 false};
   Raycaster facing_rc({facing}, false);
   const auto f = SimulateStereo(facing_rc, X_world_optical, X_world_optical, -1, p, 1);
   EXPECT_EQ(f.cloud.CountFinite(), f.cloud.size());
   const worldmodel::Solid grazing{
-      "wall", worldmodel::SolidKind::kObject,
-      worldmodel::OrientedBox(MakePose(0, 0, 1.0, 0, 87.0 * M_PI / 180.0, 0), {5, 5, 0.01}), {},
+      "wall",
+      worldmodel::SolidKind::kObject,
+      worldmodel::OrientedBox(MakePose(0, 0, 1.0, 0, 87.0 * M_PI / 180.0, 0), {5, 5, 0.01}),
+      {},
       false};
   Raycaster grazing_rc({grazing}, false);
   p.intrinsics.focal_px = 2000;  // a narrow view: every ray meets the wall at about 87 degrees

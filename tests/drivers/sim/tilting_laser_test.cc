@@ -37,9 +37,10 @@ TEST_F(SwapLaserTest, IsOneUnorganizedSweepInTheMountFrameAtMidSweep) {
   EXPECT_EQ(c.CountFinite(), c.size());
   EXPECT_EQ(c.frame_id, "laser_tilt_mount_link");
   const LaserParams p;
-  EXPECT_TRUE(c.X_base_sensor.isApprox(
-      worldmodel::LaserTiltMountPose(robot_->scene().robot.torso_m, 0.5 * (p.tilt_min + p.tilt_max)),
-      1e-12));
+  EXPECT_TRUE(
+      c.X_base_sensor.isApprox(worldmodel::LaserTiltMountPose(robot_->scene().robot.torso_m,
+                                                              0.5 * (p.tilt_min + p.tilt_max)),
+                               1e-12));
   EXPECT_GT(c.size(), 20000u);
 }
 
@@ -63,10 +64,17 @@ TEST_F(SwapLaserTest, SeesTheFloorTableCabinetAndObjects) {
     }
     ASSERT_GE(t, 0);
     switch (solids[t].kind) {
-      case worldmodel::SolidKind::kTable: ++table; break;
-      case worldmodel::SolidKind::kCabinet: ++cabinet; break;
-      case worldmodel::SolidKind::kObject: ++objects; break;
-      default: break;
+      case worldmodel::SolidKind::kTable:
+        ++table;
+        break;
+      case worldmodel::SolidKind::kCabinet:
+        ++cabinet;
+        break;
+      case worldmodel::SolidKind::kObject:
+        ++objects;
+        break;
+      default:
+        break;
     }
   }
   EXPECT_GT(floor, 5000u);

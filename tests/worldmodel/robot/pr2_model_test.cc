@@ -37,8 +37,8 @@ TEST(Pr2ModelTest, RightCameraSitsABaselineToTheRobotsRight) {
 
 TEST(Pr2ModelTest, LaserMountFollowsTorsoAndTilt) {
   const Eigen::Isometry3d X = LaserTiltMountPose(0.2, 0.0);
-  EXPECT_TRUE(X.translation().isApprox(Eigen::Vector3d(-0.05 + 0.09893, 0, 0.739675 + 0.2 + 0.227),
-                                       1e-12));
+  EXPECT_TRUE(
+      X.translation().isApprox(Eigen::Vector3d(-0.05 + 0.09893, 0, 0.739675 + 0.2 + 0.227), 1e-12));
   const Eigen::Vector3d beam = LaserTiltMountPose(0.2, 0.3).linear().col(0);
   EXPECT_NEAR(beam.z(), -std::sin(0.3), 1e-12);  // positive tilt: the scan plane dips forward
   EXPECT_TRUE(LaserTiltMountPose(0.2, 0.3).translation().isApprox(X.translation(), 1e-12));
