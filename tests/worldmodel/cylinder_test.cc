@@ -47,13 +47,13 @@ TEST(CylinderTest, AccessorsAndVolume) {
 }
 
 TEST(CylinderTest, SignedDistanceAnalyticCases) {
-  const Cylinder c(MakePose(0, 0, 1), 0.1, 0.4);  // z from 0.8 to 1.2
-  EXPECT_NEAR(c.SignedDistance({0, 0, 1}), -0.1, 1e-15);        // centre: the side is nearer
-  EXPECT_NEAR(c.SignedDistance({0, 0, 1.15}), -0.05, 1e-15);    // near the top cap
-  EXPECT_NEAR(c.SignedDistance({0.06, 0.08, 1}), 0.0, 1e-15);   // on the side
-  EXPECT_NEAR(c.SignedDistance({0.3, 0.4, 1.1}), 0.4, 1e-15);   // off the side
-  EXPECT_NEAR(c.SignedDistance({0.05, 0, 0.5}), 0.3, 1e-15);    // below the bottom cap
-  EXPECT_NEAR(c.SignedDistance({0.4, 0, 1.6}), 0.5, 1e-15);     // off the top rim (0.3, 0.4)
+  const Cylinder c(MakePose(0, 0, 1), 0.1, 0.4);               // z from 0.8 to 1.2
+  EXPECT_NEAR(c.SignedDistance({0, 0, 1}), -0.1, 1e-15);       // centre: the side is nearer
+  EXPECT_NEAR(c.SignedDistance({0, 0, 1.15}), -0.05, 1e-15);   // near the top cap
+  EXPECT_NEAR(c.SignedDistance({0.06, 0.08, 1}), 0.0, 1e-15);  // on the side
+  EXPECT_NEAR(c.SignedDistance({0.3, 0.4, 1.1}), 0.4, 1e-15);  // off the side
+  EXPECT_NEAR(c.SignedDistance({0.05, 0, 0.5}), 0.3, 1e-15);   // below the bottom cap
+  EXPECT_NEAR(c.SignedDistance({0.4, 0, 1.6}), 0.5, 1e-15);    // off the top rim (0.3, 0.4)
   EXPECT_NEAR(c.SignedDistance({0.0, -0.07, 0.81}), -0.01, 1e-15);
 
   // Lying along world x (pitch a quarter turn): radial directions are y and z.
@@ -80,16 +80,20 @@ TEST(CylinderTest, SignedDistanceMatchesBruteForce) {
     const Cylinder c(PoseFrom(reference::RandomRotation(rng), RandomUnitVector(rng)), radius,
                      height);
     const double size = std::max(2 * radius, height);
-    const reference::Samples samples = reference::SampleCylinder(c, size / 20, true);
+    const reference::Samples samples = reference::Solid(c).Sample(size / 20, true);
     const Eigen::Isometry3d X_cyl_F = c.pose().inverse();
     for (int n = 0; n < 20; ++n) {
       const Eigen::Vector3d p = c.center() + Uniform(rng, 0, 0.8 * size) * RandomUnitVector(rng);
       const Eigen::Vector3d local = X_cyl_F * p;
       const bool inside = local.head<2>().norm() <= radius && std::abs(local.z()) <= height / 2;
       double nearest = std::numeric_limits<double>::infinity();
-      for (const auto& q : samples.points) nearest = std::min(nearest, (p - q).norm());
+      for (const auto& q : samples.points) {
+        nearest = std::min(nearest, reference::Distance(reference::ToP3(p), q));
+      }
       const double sd = c.SignedDistance(p);
       EXPECT_EQ(sd <= 0.0, inside) << "p = " << p.transpose() << " sd = " << sd;
+      // The overlap tests' brute force uses the reference implementation: it must agree.
+      EXPECT_NEAR(reference::Solid(c).SignedDistance(reference::ToP3(p)), sd, 1e-12);
       EXPECT_LE(std::abs(sd), nearest + 1e-12);
       EXPECT_GE(std::abs(sd), nearest - samples.surface_covering_m - 1e-12);
       ++checked;
@@ -130,12 +134,12 @@ TEST(CylinderTest, SupportIsFarthestPoint) {
     const Cylinder c(PoseFrom(reference::RandomRotation(rng), RandomUnitVector(rng)), radius,
                      height);
     const reference::Samples samples =
-        reference::SampleCylinder(c, std::max(2 * radius, height) / 16);
+        reference::Solid(c).Sample(std::max(2 * radius, height) / 16);
     for (int n = 0; n < 10; ++n) {
       const Eigen::Vector3d d = RandomUnitVector(rng);
       const Eigen::Vector3d s = c.Support(d);
       double best = -std::numeric_limits<double>::infinity();
-      for (const auto& q : samples.points) best = std::max(best, q.dot(d));
+      for (const auto& q : samples.points) best = std::max(best, reference::Dot(q, d));
       EXPECT_GE(s.dot(d), best - 1e-12);
       EXPECT_LE(s.dot(d), best + samples.surface_covering_m + 1e-12);
       EXPECT_NEAR(c.SignedDistance(s), 0.0, 1e-12);

@@ -21,99 +21,187 @@ namespace pickplace::worldmodel::reference {
 
 constexpr double kPi = 3.14159265358979323846;
 
-/// Points of a solid (surface grid plus a few interior points) in the shape's frame, with a bound
-/// on how far any point of the surface is from the nearest sample.
+/// A plain point. The reference loops run on raw arithmetic because the same loops on Eigen
+/// types take about fifty times longer in the Debug + AddressSanitizer builds the tests run in.
+struct P3 {
+  double x = 0.0;
+  double y = 0.0;
+  double z = 0.0;
+};
+
+inline P3 ToP3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+inline Eigen::Vector3d ToEigen(const P3& p) { return {p.x, p.y, p.z}; }
+inline double Distance(const P3& a, const P3& b) {
+  return std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) +
+                   (a.z - b.z) * (a.z - b.z));
+}
+inline double Dot(const P3& a, const Eigen::Vector3d& d) {
+  return a.x * d.x() + a.y * d.y() + a.z * d.z();
+}
+
+/// Points of a solid (a surface grid, plus a few interior points) with a bound on how far any
+/// point of the surface is from the nearest sample.
 struct Samples {
-  std::vector<Eigen::Vector3d> points;
+  std::vector<P3> points;
   double surface_covering_m = 0.0;
 };
 
-/// A grid on each of the six faces with spacing at most `spacing_m` along each face axis, so every
-/// face point is within half a grid diagonal of a sample; plus, unless `surface_only`, the centre
-/// and a 3x3x3 interior grid.
-inline Samples SampleBox(const OrientedBox& box, double spacing_m, bool surface_only = false) {
-  const Eigen::Vector3d h = box.half_extents();
-  std::array<int, 3> cells{};
-  Eigen::Vector3d step;
-  for (int k = 0; k < 3; ++k) {
-    cells[k] = std::max(1, static_cast<int>(std::ceil(2.0 * h[k] / spacing_m)));
-    step[k] = 2.0 * h[k] / cells[k];
+/// A box or a cylinder as plain numbers, with the textbook point queries, written independently
+/// of the library's.
+class Solid {
+ public:
+  explicit Solid(const Shape& shape) {
+    const Eigen::Isometry3d& X =
+        std::visit([](const auto& s) -> const Eigen::Isometry3d& { return s.pose(); }, shape);
+    origin_ = ToP3(X.translation());
+    for (int k = 0; k < 3; ++k) axes_[k] = ToP3(X.linear().col(k));
+    if (const auto* box = std::get_if<OrientedBox>(&shape)) {
+      is_box_ = true;
+      half_ = ToP3(box->half_extents());
+    } else {
+      const auto& c = std::get<Cylinder>(shape);
+      radius_ = c.radius();
+      half_ = {c.radius(), c.radius(), 0.5 * c.height()};
+    }
   }
-  Samples samples;
-  for (int k = 0; k < 3; ++k) {
-    const int i = (k + 1) % 3;
-    const int j = (k + 2) % 3;
-    samples.surface_covering_m =
-        std::max(samples.surface_covering_m, 0.5 * std::hypot(step[i], step[j]));
-    for (const double sign : {-1.0, 1.0}) {
-      for (int a = 0; a <= cells[i]; ++a) {
-        for (int b = 0; b <= cells[j]; ++b) {
-          Eigen::Vector3d q;
-          q[k] = sign * h[k];
-          q[i] = -h[i] + a * step[i];
-          q[j] = -h[j] + b * step[j];
-          samples.points.push_back(box.pose() * q);
+
+  /// Coordinates of a point in the solid's frame.
+  P3 Local(const P3& p) const {
+    const P3 d{p.x - origin_.x, p.y - origin_.y, p.z - origin_.z};
+    return {Dot3(axes_[0], d), Dot3(axes_[1], d), Dot3(axes_[2], d)};
+  }
+  P3 World(const P3& q) const {
+    return {origin_.x + q.x * axes_[0].x + q.y * axes_[1].x + q.z * axes_[2].x,
+            origin_.y + q.x * axes_[0].y + q.y * axes_[1].y + q.z * axes_[2].y,
+            origin_.z + q.x * axes_[0].z + q.y * axes_[1].z + q.z * axes_[2].z};
+  }
+
+  /// Signed distance to the surface, negative inside: for a box the distance to the clamped
+  /// point outside and to the nearest face inside; for a cylinder the same for the rectangle
+  /// [0, r] x [-h/2, h/2] in the (radial, axial) half-plane.
+  double SignedDistance(const P3& p) const {
+    const P3 q = Local(p);
+    double ex, ey, ez;
+    if (is_box_) {
+      ex = std::abs(q.x) - half_.x;
+      ey = std::abs(q.y) - half_.y;
+      ez = std::abs(q.z) - half_.z;
+    } else {
+      ex = std::sqrt(q.x * q.x + q.y * q.y) - radius_;
+      ey = -kHuge;
+      ez = std::abs(q.z) - half_.z;
+    }
+    const double ox = std::max(ex, 0.0);
+    const double oy = std::max(ey, 0.0);
+    const double oz = std::max(ez, 0.0);
+    return std::sqrt(ox * ox + oy * oy + oz * oz) + std::min(std::max({ex, ey, ez}), 0.0);
+  }
+
+  /// For a box: inside it when every face is pushed out by `tolerance`.
+  bool InInflatedBox(const P3& p, double tolerance) const {
+    const P3 q = Local(p);
+    return std::abs(q.x) <= half_.x + tolerance && std::abs(q.y) <= half_.y + tolerance &&
+           std::abs(q.z) <= half_.z + tolerance;
+  }
+
+  /// Surface samples with spacing at most `spacing_m`, plus interior points unless
+  /// `surface_only`. A box gets a grid on each face, so every face point is within half a grid
+  /// diagonal of a sample. A cylinder gets rings on the side (axial step dz, angular step dphi)
+  /// and on the caps (radial step dr): a side point is within sqrt((dz/2)^2 + (r dphi/2)^2) of a
+  /// sample and a cap point within sqrt((dr/2)^2 + (r dphi/2)^2), since the squared distance
+  /// between (rho, phi) and (rho_i, phi_j) is (rho - rho_i)^2 + 2 rho rho_i (1 - cos(phi -
+  /// phi_j)) and 1 - cos d <= d^2 / 2.
+  Samples Sample(double spacing_m, bool surface_only = false) const {
+    return is_box_ ? SampleBox(spacing_m, surface_only) : SampleCylinder(spacing_m, surface_only);
+  }
+
+ private:
+  static constexpr double kHuge = 1e300;
+  static double Dot3(const P3& a, const P3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+
+  Samples SampleBox(double spacing_m, bool surface_only) const {
+    const std::array<double, 3> h = {half_.x, half_.y, half_.z};
+    std::array<int, 3> cells{};
+    std::array<double, 3> step{};
+    for (int k = 0; k < 3; ++k) {
+      cells[k] = std::max(1, static_cast<int>(std::ceil(2.0 * h[k] / spacing_m)));
+      step[k] = 2.0 * h[k] / cells[k];
+    }
+    Samples samples;
+    for (int k = 0; k < 3; ++k) {
+      const int i = (k + 1) % 3;
+      const int j = (k + 2) % 3;
+      samples.surface_covering_m =
+          std::max(samples.surface_covering_m, 0.5 * std::hypot(step[i], step[j]));
+      for (const double sign : {-1.0, 1.0}) {
+        for (int a = 0; a <= cells[i]; ++a) {
+          for (int b = 0; b <= cells[j]; ++b) {
+            std::array<double, 3> q{};
+            q[k] = sign * h[k];
+            q[i] = -h[i] + a * step[i];
+            q[j] = -h[j] + b * step[j];
+            samples.points.push_back(World({q[0], q[1], q[2]}));
+          }
         }
       }
     }
-  }
-  if (surface_only) return samples;
-  for (const double x : {-0.5, 0.0, 0.5}) {
-    for (const double y : {-0.5, 0.0, 0.5}) {
-      for (const double z : {-0.5, 0.0, 0.5}) {
-        samples.points.push_back(box.pose() * h.cwiseProduct(Eigen::Vector3d(x, y, z)));
+    if (surface_only) return samples;
+    for (const double x : {-0.5, 0.0, 0.5}) {
+      for (const double y : {-0.5, 0.0, 0.5}) {
+        for (const double z : {-0.5, 0.0, 0.5}) {
+          samples.points.push_back(World({x * h[0], y * h[1], z * h[2]}));
+        }
       }
     }
+    return samples;
   }
-  return samples;
-}
 
-/// Rings on the side (axial step dz, angular step dphi) and on the caps (radial step dr): a side
-/// point is within sqrt((dz/2)^2 + (r dphi/2)^2) of a sample, a cap point within
-/// sqrt((dr/2)^2 + (r dphi/2)^2) (chord <= arc, and 2 rho rho_i (1 - cos d) <= r^2 d^2). Unless
-/// `surface_only`, a few points on and around the axis are added.
-inline Samples SampleCylinder(const Cylinder& cylinder, double spacing_m,
-                              bool surface_only = false) {
-  const double r = cylinder.radius();
-  const double half_height = 0.5 * cylinder.height();
-  const int n_phi = std::max(8, static_cast<int>(std::ceil(2.0 * kPi * r / spacing_m)));
-  const int n_z = std::max(1, static_cast<int>(std::ceil(cylinder.height() / spacing_m)));
-  const int n_r = std::max(1, static_cast<int>(std::ceil(r / spacing_m)));
-  const double dphi = 2.0 * kPi / n_phi;
-  const double dz = cylinder.height() / n_z;
-  const double dr = r / n_r;
-  Samples samples;
-  samples.surface_covering_m =
-      std::max(std::hypot(0.5 * dz, 0.5 * r * dphi), std::hypot(0.5 * dr, 0.5 * r * dphi));
-  const auto ring = [&](double rho, double z) {
+  Samples SampleCylinder(double spacing_m, bool surface_only) const {
+    const double r = radius_;
+    const double half_height = half_.z;
+    const int n_phi = std::max(8, static_cast<int>(std::ceil(2.0 * kPi * r / spacing_m)));
+    const int n_z = std::max(1, static_cast<int>(std::ceil(2.0 * half_height / spacing_m)));
+    const int n_r = std::max(1, static_cast<int>(std::ceil(r / spacing_m)));
+    const double dphi = 2.0 * kPi / n_phi;
+    const double dz = 2.0 * half_height / n_z;
+    const double dr = r / n_r;
+    Samples samples;
+    samples.surface_covering_m =
+        std::max(std::hypot(0.5 * dz, 0.5 * r * dphi), std::hypot(0.5 * dr, 0.5 * r * dphi));
+    std::vector<double> cosines(n_phi), sines(n_phi);
     for (int k = 0; k < n_phi; ++k) {
-      const double phi = k * dphi;
-      samples.points.push_back(cylinder.pose() *
-                               Eigen::Vector3d(rho * std::cos(phi), rho * std::sin(phi), z));
+      cosines[k] = std::cos(k * dphi);
+      sines[k] = std::sin(k * dphi);
     }
-  };
-  for (int k = 0; k <= n_z; ++k) ring(r, -half_height + k * dz);
-  for (const double z : {-half_height, half_height}) {
-    samples.points.push_back(cylinder.pose() * Eigen::Vector3d(0, 0, z));
-    for (int k = 1; k < n_r; ++k) ring(k * dr, z);
+    const auto ring = [&](double rho, double z) {
+      for (int k = 0; k < n_phi; ++k)
+        samples.points.push_back(World({rho * cosines[k], rho * sines[k], z}));
+    };
+    for (int k = 0; k <= n_z; ++k) ring(r, -half_height + k * dz);
+    for (const double z : {-half_height, half_height}) {
+      samples.points.push_back(World({0, 0, z}));
+      for (int k = 1; k < n_r; ++k) ring(k * dr, z);
+    }
+    if (surface_only) return samples;
+    for (const double z : {-0.5 * half_height, 0.0, 0.5 * half_height}) {
+      samples.points.push_back(World({0, 0, z}));
+      samples.points.push_back(World({0.5 * r, 0, z}));
+      samples.points.push_back(World({0, -0.5 * r, z}));
+    }
+    return samples;
   }
-  if (surface_only) return samples;
-  for (const double z : {-0.5 * half_height, 0.0, 0.5 * half_height}) {
-    samples.points.push_back(cylinder.pose() * Eigen::Vector3d(0, 0, z));
-    samples.points.push_back(cylinder.pose() * Eigen::Vector3d(0.5 * r, 0, z));
-    samples.points.push_back(cylinder.pose() * Eigen::Vector3d(0, -0.5 * r, z));
-  }
-  return samples;
-}
 
-inline Samples SampleShape(const Shape& shape, double spacing_m) {
-  if (const auto* box = std::get_if<OrientedBox>(&shape)) return SampleBox(*box, spacing_m);
-  return SampleCylinder(std::get<Cylinder>(shape), spacing_m);
-}
+  bool is_box_ = false;
+  P3 origin_;
+  std::array<P3, 3> axes_;
+  P3 half_;  // box half extents; for a cylinder (r, r, h/2)
+  double radius_ = 0.0;
+};
 
 /// Largest dimension of a shape (box edge, cylinder diameter or height).
 inline double LargestDimension(const Shape& shape) {
-  if (const auto* box = std::get_if<OrientedBox>(&shape)) return 2.0 * box->half_extents().maxCoeff();
+  if (const auto* box = std::get_if<OrientedBox>(&shape))
+    return 2.0 * box->half_extents().maxCoeff();
   const auto& c = std::get<Cylinder>(shape);
   return std::max(2.0 * c.radius(), c.height());
 }

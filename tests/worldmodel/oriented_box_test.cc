@@ -101,7 +101,7 @@ TEST(OrientedBoxTest, SignedDistanceMatchesBruteForce) {
     h = h.cwiseMax(0.0005);  // face planes need a non-degenerate box
     const OrientedBox box(
         PoseFrom(RandomRotation(rng), {Uniform(rng, -1, 1), Uniform(rng, -1, 1), 0}), h);
-    const reference::Samples samples = reference::SampleBox(box, 2.0 * h.maxCoeff() / 16, true);
+    const reference::Samples samples = reference::Solid(box).Sample(2.0 * h.maxCoeff() / 16, true);
     const auto corners = box.Corners();
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (const auto& c : corners) mean += c / 8.0;
@@ -123,9 +123,13 @@ TEST(OrientedBoxTest, SignedDistanceMatchesBruteForce) {
         }
       }
       double nearest = std::numeric_limits<double>::infinity();
-      for (const auto& q : samples.points) nearest = std::min(nearest, (p - q).norm());
+      for (const auto& q : samples.points) {
+        nearest = std::min(nearest, reference::Distance(reference::ToP3(p), q));
+      }
       const double sd = box.SignedDistance(p);
       EXPECT_EQ(sd <= 0.0, inside) << "p = " << p.transpose() << " sd = " << sd;
+      // The overlap tests' brute force uses the reference implementation: it must agree.
+      EXPECT_NEAR(reference::Solid(box).SignedDistance(reference::ToP3(p)), sd, 1e-12);
       EXPECT_LE(std::abs(sd), nearest + 1e-12);
       EXPECT_GE(std::abs(sd), nearest - samples.surface_covering_m - 1e-12);
       ++checked;

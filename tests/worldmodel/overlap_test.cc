@@ -69,7 +69,8 @@ std::string DescribePair(const Shape& a, const Shape& b, double tolerance) {
 }
 
 // The brute-force gap: s = the smallest signed distance from a sample of one shape to the other
-// shape (SignedDistance is a point-level function, independent of the pair code). Every sample is
+// shape (a point-level function, here the reference one of geometry_reference.h, which the
+// SignedDistance tests check against the library's and against brute force). Every sample is
 // a point of its shape, so s >= the true distance whenever the shapes are apart. In the other
 // direction, s <= distance + h with h the larger of the two surface covering radii: if apart,
 // the closest point x of a lies on a's surface, within h of a sample p, and the signed distance
@@ -81,12 +82,14 @@ struct SampledGap {
 };
 
 SampledGap SampleGap(const Shape& a, const Shape& b, double cells_per_shape) {
-  const reference::Samples sa = reference::SampleShape(a, LargestDimension(a) / cells_per_shape);
-  const reference::Samples sb = reference::SampleShape(b, LargestDimension(b) / cells_per_shape);
+  const reference::Solid solid_a(a);
+  const reference::Solid solid_b(b);
+  const reference::Samples sa = solid_a.Sample(LargestDimension(a) / cells_per_shape);
+  const reference::Samples sb = solid_b.Sample(LargestDimension(b) / cells_per_shape);
   SampledGap gap;
   gap.h = std::max(sa.surface_covering_m, sb.surface_covering_m);
-  for (const auto& p : sa.points) gap.s = std::min(gap.s, SignedDistance(b, p));
-  for (const auto& p : sb.points) gap.s = std::min(gap.s, SignedDistance(a, p));
+  for (const auto& p : sa.points) gap.s = std::min(gap.s, solid_b.SignedDistance(p));
+  for (const auto& p : sb.points) gap.s = std::min(gap.s, solid_a.SignedDistance(p));
   return gap;
 }
 
@@ -94,8 +97,8 @@ SampledGap SampleGap(const Shape& a, const Shape& b, double cells_per_shape) {
 // of a and b on u just touch, then moved by a random offset (mostly small, sometimes deep or far).
 std::pair<Shape, Shape> RandomPairNearContact(std::mt19937_64& rng, bool a_is_box, bool b_is_box) {
   const Eigen::Vector3d centre(Uniform(rng, -1, 1), Uniform(rng, -1, 1), Uniform(rng, 0, 1));
-  const Shape a = reference::RandomShapeOfKind(rng, a_is_box, reference::RandomOrientation(rng),
-                                               centre);
+  const Shape a =
+      reference::RandomShapeOfKind(rng, a_is_box, reference::RandomOrientation(rng), centre);
   const Eigen::Matrix3d R_b =
       reference::RelatedRotation(rng, PoseOf(a).linear(), !a_is_box && !b_is_box);
   const Shape b0 = reference::RandomShapeOfKind(rng, b_is_box, R_b, Eigen::Vector3d::Zero());
@@ -132,19 +135,25 @@ void CheckRandomPairs(bool a_is_box, bool b_is_box, std::uint64_t seed) {
     const bool overlap = Overlaps(a, b, tolerance);
     overlapping += overlap;
     const double distance = Distance(a, b);
-    std::ostringstream what;
-    what << std::setprecision(17) << "pair " << n << ": overlap=" << overlap
-         << " distance=" << distance << " s=" << gap.s << " h=" << gap.h << "\n  "
-         << DescribePair(a, b, tolerance);
+    // Described only on failure: formatting every case would dominate the run time.
+    const auto what = [&] {
+      std::ostringstream out;
+      out << std::setprecision(17) << "pair " << n << ": overlap=" << overlap
+          << " distance=" << distance << " s=" << gap.s << " h=" << gap.h << "\n  "
+          << DescribePair(a, b, tolerance);
+      return out.str();
+    };
     if (overlap ? !(gap.s <= tolerance + gap.h + kBand) : !(gap.s > tolerance)) {
-      failures.Record("Overlaps disagrees with sampling, " + what.str());
+      failures.Record("Overlaps disagrees with sampling, " + what());
     }
     if (!(distance <= std::max(gap.s, 0.0) + kBand) || !(gap.s - distance <= gap.h + kBand)) {
-      failures.Record("Distance disagrees with sampling, " + what.str());
+      failures.Record("Distance disagrees with sampling, " + what());
     }
-    if (Overlaps(b, a, tolerance) != overlap) failures.Record("Overlaps not symmetric, " + what.str());
+    if (Overlaps(b, a, tolerance) != overlap) failures.Record("Overlaps not symmetric, " + what());
   }
   EXPECT_EQ(failures.count(), 0) << failures.examples();
+  ::testing::Test::RecordProperty("pairs", kPairs);
+  ::testing::Test::RecordProperty("overlapping", overlapping);
   // The generator must exercise both answers.
   EXPECT_GT(overlapping, kPairs / 5);
   EXPECT_LT(overlapping, kPairs * 4 / 5);
@@ -209,22 +218,24 @@ SurfacePoint RandomSurfacePoint(std::mt19937_64& rng, const Shape& a, double lat
 // exactly eps; for eps < 0 that point of b lies inside a.
 Shape PlaceAgainst(const Shape& b_at_origin, const SurfacePoint& contact, double eps) {
   const Eigen::Vector3d q = SupportPoint(b_at_origin, -contact.n);
-  return WithPose(b_at_origin, PoseFrom(PoseOf(b_at_origin).linear(), contact.p + eps * contact.n - q));
+  return WithPose(b_at_origin,
+                  PoseFrom(PoseOf(b_at_origin).linear(), contact.p + eps * contact.n - q));
 }
 
 // Requirement 2: exact-contact constructions make the tolerance band tight.
 void CheckExactContacts(bool a_is_box, bool b_is_box, std::uint64_t seed) {
   constexpr int kCases = 600;
-  constexpr std::array<double, 11> kEps = {-1e-3,        -1e-6,        0.0,  1e-7,
-                                           1e-6,         1e-3 - 2e-8,  1e-3, 1e-3 + 2e-8,
-                                           5e-3 - 2e-8,  5e-3 + 2e-8,  1e-2};
+  constexpr std::array<double, 11> kEps = {-1e-3,       -1e-6,       0.0,  1e-7,
+                                           1e-6,        1e-3 - 2e-8, 1e-3, 1e-3 + 2e-8,
+                                           5e-3 - 2e-8, 5e-3 + 2e-8, 1e-2};
   std::mt19937_64 rng(seed);
   FailureLog failures;
   int checked = 0;
+  int placements = 0;
   for (int n = 0; n < kCases; ++n) {
     const Eigen::Vector3d centre(Uniform(rng, -1, 1), Uniform(rng, -1, 1), Uniform(rng, 0, 1));
-    const Shape a = reference::RandomShapeOfKind(rng, a_is_box, reference::RandomOrientation(rng),
-                                                 centre);
+    const Shape a =
+        reference::RandomShapeOfKind(rng, a_is_box, reference::RandomOrientation(rng), centre);
     const SurfacePoint contact = RandomSurfacePoint(rng, a, 0.95);
     const Eigen::Matrix3d R_b =
         reference::RelatedRotation(rng, PoseOf(a).linear(), !a_is_box && !b_is_box);
@@ -232,14 +243,19 @@ void CheckExactContacts(bool a_is_box, bool b_is_box, std::uint64_t seed) {
     for (const double eps : kEps) {
       if (eps < 0 && 2 * -eps >= contact.depth_room) continue;  // would poke through a
       const Shape b = PlaceAgainst(b0, contact, eps);
-      std::ostringstream what;
-      what << std::setprecision(17) << "case " << n << " eps " << eps << "\n  "
-           << DescribePair(a, b, 0.0);
+      ++placements;
+      // Described only on failure: formatting every case would dominate the run time.
+      const auto what = [&] {
+        std::ostringstream out;
+        out << std::setprecision(17) << "case " << n << " eps " << eps << "\n  "
+            << DescribePair(a, b, 0.0);
+        return out.str();
+      };
       for (const double tolerance : kTolerances) {
         if (std::abs(eps - tolerance) <= 1e-8) continue;
         const bool expected = eps <= tolerance;
         if (Overlaps(a, b, tolerance) != expected || Overlaps(b, a, tolerance) != expected) {
-          failures.Record("Overlaps at tolerance " + std::to_string(tolerance) + ", " + what.str());
+          failures.Record("Overlaps at tolerance " + std::to_string(tolerance) + ", " + what());
         }
         ++checked;
       }
@@ -249,11 +265,13 @@ void CheckExactContacts(bool a_is_box, bool b_is_box, std::uint64_t seed) {
           !(std::abs(Distance(b, a) - expected_distance) < 1e-8)) {
         std::ostringstream d;
         d << std::setprecision(17) << "Distance " << distance << ", ";
-        failures.Record(d.str() + what.str());
+        failures.Record(d.str() + what());
       }
     }
   }
   EXPECT_EQ(failures.count(), 0) << failures.examples();
+  ::testing::Test::RecordProperty("placements", placements);
+  ::testing::Test::RecordProperty("overlap_checks", checked);
   EXPECT_GT(checked, kCases * 25);
 }
 
@@ -293,8 +311,8 @@ TEST(OverlapTest, AnalyticBoxBox) {
   // Two crossed 1 mm slabs.
   const OrientedBox slab(Eigen::Isometry3d::Identity(), {0.5, 0.05, 0.0005});
   EXPECT_TRUE(Overlaps(slab, OrientedBox(MakePose(0, 0, 0, 0, 0, kPi / 2), {0.5, 0.05, 0.0005})));
-  EXPECT_FALSE(Overlaps(slab, OrientedBox(MakePose(0, 0, 0.001 + 1e-7, 0, 0, 1.0),
-                                          {0.5, 0.05, 0.0005})));
+  EXPECT_FALSE(
+      Overlaps(slab, OrientedBox(MakePose(0, 0, 0.001 + 1e-7, 0, 0, 1.0), {0.5, 0.05, 0.0005})));
 }
 
 TEST(OverlapTest, NearlyParallelBoxes) {
@@ -323,8 +341,8 @@ TEST(OverlapTest, DegenerateShapes) {
   const OrientedBox box(MakePose(0, 0, 0, 0.2, 0.3, 0.4), {0.1, 0.2, 0.3});
   EXPECT_TRUE(Overlaps(box, OrientedBox(MakePose(0.01, 0.02, 0.03), {0, 0, 0})));
   const Eigen::Vector3d outside = box.pose() * Eigen::Vector3d(0.3, 0.4, 0.0);
-  EXPECT_NEAR(Distance(box, OrientedBox(MakePose(outside), {0, 0, 0})),
-              std::hypot(0.2, 0.2), 1e-12);
+  EXPECT_NEAR(Distance(box, OrientedBox(MakePose(outside), {0, 0, 0})), std::hypot(0.2, 0.2),
+              1e-12);
   // Flat shapes in one plane: a disc and a square sheet.
   const Cylinder disc(Eigen::Isometry3d::Identity(), 0.1, 0.0);
   EXPECT_TRUE(Overlaps(disc, OrientedBox(MakePose(0.15, 0, 0), {0.1, 0.1, 0})));
@@ -363,8 +381,10 @@ TEST(OverlapTest, AnalyticWithCylinders) {
   EXPECT_FALSE(Overlaps(tilted, table, 1.9e-6));
   EXPECT_TRUE(Overlaps(tilted, table, 2.1e-6));
   // A can inside a box and a box inside a can.
-  EXPECT_TRUE(Overlaps(OrientedBox(MakePose(0, 0, 0), {1, 1, 1}), Cylinder(MakePose(0.1, 0, 0), 0.1, 0.2)));
-  EXPECT_TRUE(Overlaps(Cylinder(MakePose(0, 0, 0), 1, 2), OrientedBox(MakePose(0.1, 0, 0), {0.1, 0.1, 0.1})));
+  EXPECT_TRUE(
+      Overlaps(OrientedBox(MakePose(0, 0, 0), {1, 1, 1}), Cylinder(MakePose(0.1, 0, 0), 0.1, 0.2)));
+  EXPECT_TRUE(Overlaps(Cylinder(MakePose(0, 0, 0), 1, 2),
+                       OrientedBox(MakePose(0.1, 0, 0), {0.1, 0.1, 0.1})));
 
   // Parallel cylinders side by side, end to end, antiparallel.
   const Cylinder c(MakePose(0, 0, 0), 0.05, 0.2);
@@ -407,35 +427,39 @@ TEST(PenetrationDepthTest, BoxesConstructed) {
     const OrientedBox a(PoseFrom(reference::RandomOrientation(rng), RandomUnitVector(rng)), h);
     const SurfacePoint contact = RandomSurfacePoint(rng, a, 0.4);
     const Eigen::Matrix3d R_b = reference::RelatedRotation(rng, a.pose().linear(), false);
-    const Shape b0 = OrientedBox(PoseFrom(R_b, Eigen::Vector3d::Zero()),
-                                 reference::RandomHalfExtents(rng));
+    const Shape b0 =
+        OrientedBox(PoseFrom(R_b, Eigen::Vector3d::Zero()), reference::RandomHalfExtents(rng));
     for (const double eps : {-1e-3, -5e-3}) {
       ASSERT_GE(contact.lateral_room, -eps);
       const OrientedBox b = std::get<OrientedBox>(PlaceAgainst(b0, contact, eps));
       const Eigen::Vector3d q = contact.p + eps * contact.n;
       const auto depth = PenetrationDepth(a, b);
-      std::ostringstream what;
-      what << std::setprecision(17) << "case " << n << " eps " << eps << "\n  "
-           << DescribePair(a, b, 0.0);
+      // Described only on failure: formatting every case would dominate the run time.
+      const auto what = [&] {
+        std::ostringstream out;
+        out << std::setprecision(17) << "case " << n << " eps " << eps << "\n  "
+            << DescribePair(a, b, 0.0);
+        return out.str();
+      };
       if (!depth) {
-        failures.Record("no depth, " + what.str());
+        failures.Record("no depth, " + what());
         continue;
       }
       if (!(std::abs(depth->depth_m + eps) <= 1e-9) ||
           !(std::abs(depth->direction.norm() - 1.0) <= 1e-12)) {
-        failures.Record("depth " + std::to_string(depth->depth_m) + ", " + what.str());
+        failures.Record("depth " + std::to_string(depth->depth_m) + ", " + what());
         continue;
       }
-      const OrientedBox separated =
-          b.TransformedBy(Eigen::Isometry3d(Eigen::Translation3d((depth->depth_m + 1e-6) * depth->direction)));
+      const OrientedBox separated = b.TransformedBy(
+          Eigen::Isometry3d(Eigen::Translation3d((depth->depth_m + 1e-6) * depth->direction)));
       const SampledGap gap = SampleGap(a, separated, 6);
-      if (Overlaps(a, separated) || !(gap.s > 0.0)) failures.Record("not separated, " + what.str());
+      if (Overlaps(a, separated) || !(gap.s > 0.0)) failures.Record("not separated, " + what());
       const Eigen::Vector3d t = (depth->depth_m - 1e-4) * depth->direction;
       const OrientedBox still = b.TransformedBy(Eigen::Isometry3d(Eigen::Translation3d(t)));
       // q + t is a common point: inside a (within |eps| of q) and inside the moved b.
       if (!(a.SignedDistance(q + t) <= 0.0) || !(still.SignedDistance(q + t) <= 1e-12) ||
           !Overlaps(a, still)) {
-        failures.Record("separated too early, " + what.str());
+        failures.Record("separated too early, " + what());
       }
     }
   }
@@ -456,7 +480,8 @@ TEST(PenetrationDepthTest, BoxesRandom) {
     const auto depth = PenetrationDepth(a, b);
     const SampledGap gap = SampleGap(sa, sb, 6);
     if (!depth) {
-      if (!(gap.s > 0.0)) failures.Record("no depth but sampled overlap\n  " + DescribePair(sa, sb, 0));
+      if (!(gap.s > 0.0))
+        failures.Record("no depth but sampled overlap\n  " + DescribePair(sa, sb, 0));
       continue;
     }
     ++with_depth;
@@ -473,23 +498,28 @@ TEST(PenetrationDepthTest, BoxesRandom) {
         if (cross.norm() > 1e-6) best = std::min(best, overlap_along(cross.normalized()));
       }
     }
-    std::ostringstream what;
-    what << std::setprecision(17) << "depth " << depth->depth_m << " best axis " << best << "\n  "
-         << DescribePair(sa, sb, 0);
+    // Described only on failure: formatting every case would dominate the run time.
+    const auto what = [&] {
+      std::ostringstream out;
+      out << std::setprecision(17) << "depth " << depth->depth_m << " best axis " << best << "\n  "
+          << DescribePair(sa, sb, 0);
+      return out.str();
+    };
     if (!(std::abs(depth->depth_m - std::max(best, 0.0)) <= 1e-9)) {
-      failures.Record("depth is not the smallest axis overlap, " + what.str());
+      failures.Record("depth is not the smallest axis overlap, " + what());
     }
     for (int k = 0; k < 50; ++k) {
       if (overlap_along(RandomUnitVector(rng)) < depth->depth_m - 1e-9) {
-        failures.Record("a random direction is shallower, " + what.str());
+        failures.Record("a random direction is shallower, " + what());
         break;
       }
     }
-    if (depth->direction.dot(d) < -1e-12) failures.Record("direction points from b to a, " + what.str());
+    if (depth->direction.dot(d) < -1e-12)
+      failures.Record("direction points from b to a, " + what());
     const OrientedBox separated = b.TransformedBy(
         Eigen::Isometry3d(Eigen::Translation3d((depth->depth_m + 1e-6) * depth->direction)));
     if (Overlaps(a, separated) || !(SampleGap(sa, separated, 6).s > 0.0)) {
-      failures.Record("not separated, " + what.str());
+      failures.Record("not separated, " + what());
     }
   }
   EXPECT_EQ(failures.count(), 0) << failures.examples();
@@ -514,7 +544,8 @@ Eigen::Vector3d ParallelCommonPoint(const Cylinder& a, const Cylinder& b) {
   const Eigen::Vector3d e = rho > 0 ? Eigen::Vector3d(radial / rho) : a.pose().linear().col(0);
   const double z = 0.5 * (std::max(-0.5 * a.height(), axial - 0.5 * b.height()) +
                           std::min(0.5 * a.height(), axial + 0.5 * b.height()));
-  const double t = 0.5 * (std::max(-a.radius(), rho - b.radius()) + std::min(a.radius(), rho + b.radius()));
+  const double t =
+      0.5 * (std::max(-a.radius(), rho - b.radius()) + std::min(a.radius(), rho + b.radius()));
   return a.center() + z * u + t * e;
 }
 
@@ -531,12 +562,14 @@ TEST(PenetrationDepthTest, ParallelCylinders) {
     auto b = std::get<Cylinder>(sb);
     if (a.axis().cross(b.axis()).norm() > 1e-9) {
       // Make it parallel: keep b's centre and dimensions, take a's axis (either direction).
-      b = Cylinder(PoseFrom(a.pose().linear() * reference::RotationZ(Uniform(rng, 0, 6)), b.center()),
-                   b.radius(), b.height());
+      b = Cylinder(
+          PoseFrom(a.pose().linear() * reference::RotationZ(Uniform(rng, 0, 6)), b.center()),
+          b.radius(), b.height());
     }
     const auto depth = PenetrationDepth(a, b);
     if (!depth) {
-      if (!(SampleGap(a, b, 6).s > 0.0)) failures.Record("no depth but sampled overlap\n  " + DescribePair(a, b, 0));
+      if (!(SampleGap(a, b, 6).s > 0.0))
+        failures.Record("no depth but sampled overlap\n  " + DescribePair(a, b, 0));
       continue;
     }
     ++with_depth;
@@ -550,14 +583,19 @@ TEST(PenetrationDepthTest, ParallelCylinders) {
     const Eigen::Vector3d across =
         radial.norm() > 1e-12 ? Eigen::Vector3d(radial.normalized()) : a.pose().linear().col(0);
     const double expected = std::min(overlap_along(u), overlap_along(across));
-    std::ostringstream what;
-    what << std::setprecision(17) << "depth " << depth->depth_m << " expected " << expected
-         << "\n  " << DescribePair(a, b, 0);
-    if (!(std::abs(depth->depth_m - std::max(expected, 0.0)) <= 1e-9)) failures.Record("depth, " + what.str());
+    // Described only on failure: formatting every case would dominate the run time.
+    const auto what = [&] {
+      std::ostringstream out;
+      out << std::setprecision(17) << "depth " << depth->depth_m << " expected " << expected
+          << "\n  " << DescribePair(a, b, 0);
+      return out.str();
+    };
+    if (!(std::abs(depth->depth_m - std::max(expected, 0.0)) <= 1e-9))
+      failures.Record("depth, " + what());
     const Cylinder separated = b.TransformedBy(
         Eigen::Isometry3d(Eigen::Translation3d((depth->depth_m + 1e-6) * depth->direction)));
     if (Overlaps(a, separated) || !(SampleGap(a, separated, 6).s > 0.0)) {
-      failures.Record("not separated, " + what.str());
+      failures.Record("not separated, " + what());
     }
     if (depth->depth_m > 2e-4) {
       const Cylinder still = b.TransformedBy(
@@ -565,7 +603,7 @@ TEST(PenetrationDepthTest, ParallelCylinders) {
       const Eigen::Vector3d common = ParallelCommonPoint(a, still);
       if (!(a.SignedDistance(common) <= 1e-12) || !(still.SignedDistance(common) <= 1e-12) ||
           !Overlaps(a, still)) {
-        failures.Record("separated too early, " + what.str());
+        failures.Record("separated too early, " + what());
       }
     }
   }
@@ -592,7 +630,8 @@ TEST(ContainedInTest, AgainstSampling) {
   int contained = 0;
   constexpr int kCases = 3000;
   for (int n = 0; n < kCases; ++n) {
-    const Eigen::Vector3d h(Uniform(rng, 0.05, 0.3), Uniform(rng, 0.05, 0.3), Uniform(rng, 0.05, 0.3));
+    const Eigen::Vector3d h(Uniform(rng, 0.05, 0.3), Uniform(rng, 0.05, 0.3),
+                            Uniform(rng, 0.05, 0.3));
     const OrientedBox outer(PoseFrom(reference::RandomOrientation(rng), RandomUnitVector(rng)), h);
     const Eigen::Vector3d offset(Uniform(rng, -1, 1) * h.x(), Uniform(rng, -1, 1) * h.y(),
                                  Uniform(rng, -1, 1) * h.z());
@@ -603,20 +642,23 @@ TEST(ContainedInTest, AgainstSampling) {
     const bool result = ContainedIn(inner, outer, tolerance);
     contained += result;
     bool sticks_out = false;
-    for (const auto& p : reference::SampleShape(inner, LargestDimension(inner) / 8).points) {
-      if (result && !outer.Contains(p, tolerance + kBand)) {
+    const reference::Solid box(outer);
+    for (const auto& p : reference::Solid(inner).Sample(LargestDimension(inner) / 8).points) {
+      if (result && !box.InInflatedBox(p, tolerance + kBand)) {
         failures.Record("sample outside\n  " + DescribePair(inner, outer, tolerance));
         break;
       }
-      sticks_out = sticks_out || !outer.Contains(p, tolerance);
+      sticks_out = sticks_out || !box.InInflatedBox(p, tolerance);
     }
     for (int k = 0; k < 3 && !result; ++k) {
       for (const double sign : {-1.0, 1.0}) {
         const Eigen::Vector3d u = sign * outer.pose().linear().col(k);
-        sticks_out = sticks_out || !outer.Contains(SupportPoint(inner, u), tolerance);
+        sticks_out =
+            sticks_out || !box.InInflatedBox(reference::ToP3(SupportPoint(inner, u)), tolerance);
       }
     }
-    if (!result && !sticks_out) failures.Record("nothing sticks out\n  " + DescribePair(inner, outer, tolerance));
+    if (!result && !sticks_out)
+      failures.Record("nothing sticks out\n  " + DescribePair(inner, outer, tolerance));
   }
   EXPECT_EQ(failures.count(), 0) << failures.examples();
   EXPECT_GT(contained, kCases / 5);
@@ -635,16 +677,18 @@ TEST(ContainedInTest, ExactFaceContact) {
     const Eigen::Vector3d u = ((rng() & 1) ? 1.0 : -1.0) * outer.pose().linear().col(k);
     const Eigen::Matrix3d R = reference::RelatedRotation(rng, outer.pose().linear(), false);
     // Small enough (<= 0.1 from its centre in any direction) to stay clear of the other faces.
-    const Shape inner0 = (rng() & 1) ? Shape(OrientedBox(PoseFrom(R, Eigen::Vector3d::Zero()), {0.05, 0.04, 0.03}))
-                                     : Shape(Cylinder(PoseFrom(R, Eigen::Vector3d::Zero()), 0.04, 0.1));
+    const Shape inner0 =
+        (rng() & 1) ? Shape(OrientedBox(PoseFrom(R, Eigen::Vector3d::Zero()), {0.05, 0.04, 0.03}))
+                    : Shape(Cylinder(PoseFrom(R, Eigen::Vector3d::Zero()), 0.04, 0.1));
     for (const double eps : {-1e-3, -1e-7, 1e-7, 1e-3 - 2e-8, 1e-3 + 2e-8, 6e-3}) {
       const Eigen::Vector3d face_point = outer.center() + 0.3 * u;
-      const Shape inner = WithPose(
-          inner0, PoseFrom(R, face_point + eps * u - SupportPoint(inner0, u)));
+      const Shape inner =
+          WithPose(inner0, PoseFrom(R, face_point + eps * u - SupportPoint(inner0, u)));
       for (const double tolerance : kTolerances) {
         if (std::abs(eps - tolerance) <= 1e-8) continue;
         EXPECT_EQ(ContainedIn(inner, outer, tolerance), eps <= tolerance)
-            << "eps " << eps << " tolerance " << tolerance << "\n  " << DescribePair(inner, outer, tolerance);
+            << "eps " << eps << " tolerance " << tolerance << "\n  "
+            << DescribePair(inner, outer, tolerance);
         ++checked;
       }
     }

@@ -86,8 +86,8 @@ TEST(ShapeTest, BoundingBoxIsTight) {
         reference::PoseFrom(reference::RandomRotation(rng), RandomUnitVector(rng)), radius, height);
     const OrientedBox bounds = BoundingBox(cylinder);
     EXPECT_TRUE(bounds.pose().isApprox(PoseOf(cylinder)));
-    for (const auto& p : reference::SampleShape(cylinder, 0.02).points) {
-      EXPECT_TRUE(bounds.Contains(p, 1e-12));
+    for (const auto& p : reference::Solid(cylinder).Sample(0.02).points) {
+      EXPECT_TRUE(bounds.Contains(reference::ToEigen(p), 1e-12));
     }
     for (int k = 0; k < 3; ++k) {
       for (const double sign : {-1.0, 1.0}) {
@@ -106,8 +106,8 @@ TEST(ShapeTest, ShrunkShapesLieAMarginInside) {
     for (const double margin : {0.0, 0.01, 0.04}) {
       const Shape shrunk = Shrunk(shape, margin);
       EXPECT_EQ(ShapeKindName(shrunk), ShapeKindName(shape));
-      for (const auto& p : reference::SampleShape(shrunk, 0.01).points) {
-        EXPECT_LE(SignedDistance(shape, p), -margin + 1e-12);
+      for (const auto& p : reference::Solid(shrunk).Sample(0.01).points) {
+        EXPECT_LE(SignedDistance(shape, reference::ToEigen(p)), -margin + 1e-12);
       }
     }
   }
