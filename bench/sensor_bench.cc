@@ -32,7 +32,7 @@ void BM_StereoFrame(benchmark::State& state) {
   state.counters["rays/s"] =
       benchmark::Counter(640.0 * 480.0 * state.iterations(), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_StereoFrame)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StereoFrame)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 void BM_LaserSweep(benchmark::State& state) {
   SimulatedPr2 robot(Swap(), SensorSimParams{}, 1);
