@@ -39,6 +39,7 @@ set(PICKPLACE_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
 # Libraries in dependency order (DESIGN.md section 2): each folder only uses folders above it.
 add_subdirectory(worldmodel)
+add_subdirectory(segmentation)
 add_subdirectory(pipeline)
 add_subdirectory(drivers)
 add_subdirectory(apps)

@@ -1,9 +1,11 @@
 # apps: the pickplace command line: argument parsing, wiring, reports.
-add_library(pickplace_cli cli.cc)
+add_library(pickplace_cli cli.cc json_writer.cc)
 target_include_directories(pickplace_cli PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pickplace_cli PUBLIC Eigen3::Eigen)
 pickplace_warnings(pickplace_cli)
 
-add_executable(pickplace main.cc simulate_command.cc)
-target_link_libraries(pickplace PRIVATE pickplace_cli pickplace::drivers pickplace::worldmodel)
+add_executable(pickplace main.cc process_command.cc simulate_command.cc)
+target_link_libraries(pickplace PRIVATE pickplace_cli pickplace::pipeline pickplace::drivers
+                                        pickplace::worldmodel)
 target_compile_definitions(pickplace PRIVATE PICKPLACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 pickplace_warnings(pickplace)

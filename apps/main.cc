@@ -19,6 +19,8 @@ struct Command {
 const Command kCommands[] = {
     {"simulate", "simulate the PR2's narrow stereo and tilting laser in a scene; write a recording",
      pickplace::apps::RunSimulate},
+    {"process", "build the world model and collision map from recorded clouds",
+     pickplace::apps::RunProcess},
     {"check-scene", "validate a scene file and summarise it", pickplace::apps::RunCheckScene},
 };
 

@@ -1,6 +1,7 @@
-# pipeline: the perception pipeline. For now the sensor-frame types it consumes (header only);
-# segmentation and fusion arrive with the perception issue.
-add_library(pickplace_pipeline INTERFACE)
+# pipeline: the perception pipeline (crop -> segmentation -> collision map) and the sensor-frame
+# types it consumes.
+add_library(pickplace_pipeline perception.cc scene_comparison.cc)
 add_library(pickplace::pipeline ALIAS pickplace_pipeline)
-target_include_directories(pickplace_pipeline INTERFACE ${PROJECT_SOURCE_DIR})
-target_link_libraries(pickplace_pipeline INTERFACE pickplace::worldmodel)
+target_include_directories(pickplace_pipeline PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pickplace_pipeline PUBLIC pickplace::worldmodel pickplace::segmentation)
+pickplace_warnings(pickplace_pipeline)

@@ -1,0 +1,98 @@
+#include "pipeline/perception.h"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+namespace pickplace::pipeline {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+// Points outside the crop box (in base_link) become NaN; organized clouds keep their grid.
+worldmodel::PointCloud Crop(const worldmodel::PointCloud& cloud, const PerceptionParams& p) {
+  worldmodel::PointCloud out = cloud;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    if (!out.points[i].allFinite()) continue;
+    const Eigen::Vector3d b = out.PointInBase(i);
+    if ((b.array() < p.crop_min.array()).any() || (b.array() > p.crop_max.array()).any()) {
+      out.points[i] = Eigen::Vector3f(nan, nan, nan);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+Perception::Perception(PerceptionParams params) : params_(std::move(params)) {
+  if (!(params_.crop_min.array() < params_.crop_max.array()).all()) {
+    throw std::invalid_argument("perception: crop_min must be below crop_max on every axis");
+  }
+}
+
+std::vector<worldmodel::KnownObject> KnownObjectsOf(const worldmodel::WorldModel& world) {
+  std::vector<worldmodel::KnownObject> known;
+  if (world.table) {
+    known.push_back({"table", worldmodel::KnownKind::kTable, world.table->top, false});
+  }
+  if (world.cabinet) {
+    for (const auto& part : world.cabinet->parts) {
+      known.push_back({part.id, worldmodel::KnownKind::kCabinet, part.box, false});
+    }
+  }
+  for (const auto& o : world.objects) {
+    known.push_back({o.id, worldmodel::KnownKind::kObject, o.shape(), o.movable});
+  }
+  return known;
+}
+
+PerceptionResult Perception::Update(const SensorFrame& frame) {
+  const auto t0 = Clock::now();
+  frame.stereo.Validate();
+  if (frame.laser) {
+    frame.laser->Validate();
+    last_laser_ = Crop(*frame.laser, params_);
+  }
+  const worldmodel::PointCloud stereo = Crop(frame.stereo, params_);
+  const auto t1 = Clock::now();
+
+  PerceptionResult r{worldmodel::WorldModel{{}, {}, {}, worldmodel::CollisionMap(params_.collision_map), {}},
+                     {},
+                     {}};
+  r.segmentation = segmentation::SegmentScene(stereo, last_laser_ ? &*last_laser_ : nullptr,
+                                              params_.segmenter, previous_objects_);
+  r.world.table = r.segmentation.table;
+  r.world.cabinet = r.segmentation.cabinet;
+  r.world.objects = r.segmentation.objects;
+  r.world.notes = r.segmentation.notes;
+  if (!last_laser_) r.world.notes.push_back("no laser sweep yet: the laser layer is empty");
+  const auto t2 = Clock::now();
+
+  auto& map = r.world.collision_map;
+  map.SetKnownObjects(KnownObjectsOf(r.world));
+  std::vector<Eigen::Vector3d> stereo_base;
+  stereo_base.reserve(stereo.size());
+  for (std::size_t i = 0; i < stereo.size(); ++i) {
+    if (stereo.points[i].allFinite()) stereo_base.push_back(stereo.PointInBase(i));
+  }
+  map.SetStereoPoints(stereo_base);
+  if (last_laser_) {
+    std::vector<Eigen::Vector3d> laser_base;
+    laser_base.reserve(last_laser_->size());
+    for (std::size_t i = 0; i < last_laser_->size(); ++i) {
+      if (last_laser_->points[i].allFinite()) laser_base.push_back(last_laser_->PointInBase(i));
+    }
+    map.SetLaserPoints(laser_base, last_laser_->X_base_sensor.translation());
+  }
+  const auto t3 = Clock::now();
+  previous_objects_ = r.world.objects;
+  r.timings = {Ms(t0, t1), Ms(t1, t2), Ms(t2, t3), Ms(t0, t3)};
+  return r;
+}
+
+}  // namespace pickplace::pipeline

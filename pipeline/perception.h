@@ -1,0 +1,64 @@
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pipeline/sensor_frame.h"
+#include "segmentation/scene_segmenter.h"
+#include "worldmodel/collision_map.h"
+#include "worldmodel/world_model.h"
+
+namespace pickplace::pipeline {
+
+/// Parameters of the perception pipeline; printed in reports.
+struct PerceptionParams {
+  /// Crop: points outside this box of base_link (metres) are dropped before anything else.
+  Eigen::Vector3d crop_min = {-0.5, -2.0, -0.2};
+  Eigen::Vector3d crop_max = {3.0, 2.0, 2.2};
+  segmentation::SceneSegmenterParams segmenter;
+  worldmodel::CollisionMapParams collision_map;
+};
+
+/// Wall-clock time of each stage, milliseconds.
+struct PerceptionTimings {
+  double crop_ms = 0.0;
+  double segmentation_ms = 0.0;
+  double collision_map_ms = 0.0;
+  double total_ms = 0.0;
+};
+
+/// One update's result.
+struct PerceptionResult {
+  worldmodel::WorldModel world;
+  segmentation::SceneSegmentation segmentation;
+  PerceptionTimings timings;
+};
+
+/// The perception pipeline: crop -> filter -> segmentation -> collision map, in one call
+/// (DESIGN.md section 2). Keeps the previous objects so that ids survive updates, and the last
+/// laser sweep so that a stereo-only frame still has a laser layer. Non-copyable.
+class Perception {
+ public:
+  explicit Perception(PerceptionParams params = {});
+  Perception(const Perception&) = delete;
+  Perception& operator=(const Perception&) = delete;
+
+  /// Builds a new world model from a frame. Throws std::invalid_argument for an inconsistent
+  /// cloud (see PointCloud::Validate); a frame without a table gives a world model without one
+  /// and a note saying so.
+  PerceptionResult Update(const SensorFrame& frame);
+
+  const PerceptionParams& params() const { return params_; }
+
+ private:
+  PerceptionParams params_;
+  std::vector<worldmodel::ObjectModel> previous_objects_;
+  std::optional<worldmodel::PointCloud> last_laser_;
+};
+
+/// The known objects of a world model as the collision map's layer 1: "table", the cabinet
+/// parts, and the objects.
+std::vector<worldmodel::KnownObject> KnownObjectsOf(const worldmodel::WorldModel& world);
+
+}  // namespace pickplace::pipeline

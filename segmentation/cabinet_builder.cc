@@ -1,0 +1,211 @@
+#include "segmentation/cabinet_builder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace pickplace::segmentation {
+namespace {
+
+using worldmodel::CabinetModel;
+using worldmodel::CabinetPart;
+using worldmodel::OrientedBox;
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+// Points in the cabinet frame (x from the open front to the back, y left, z up from the table).
+struct Local {
+  std::vector<Eigen::Vector3d> p;
+};
+
+OrientedBox Part(const Eigen::Isometry3d& X_base_cabinet, const Eigen::Vector3d& centre,
+                 const Eigen::Vector3d& size) {
+  Eigen::Isometry3d X = X_base_cabinet;
+  X.translation() = X_base_cabinet * centre;
+  return OrientedBox(X, 0.5 * size);
+}
+
+}  // namespace
+
+void CabinetSpecParams::Validate() const {
+  const auto positive = [](double v) { return std::isfinite(v) && v > 0; };
+  if (!positive(height_m) || !positive(depth_m) || !positive(wall_thickness_m) ||
+      !std::isfinite(left_wall_inset_m) || !positive(fit_window_m) || !positive(wall_search_m) ||
+      min_fit_points < 1 ||
+      !(rightmost_quantile >= 0 && rightmost_quantile < 0.5)) {
+    throw std::invalid_argument(
+        "cabinet spec: height, depth, wall thickness and fit window must be positive, the "
+        "quantile in [0, 0.5)");
+  }
+  for (double s : shelf_heights_m) {
+    if (!(s >= wall_thickness_m && s <= height_m - wall_thickness_m)) {
+      throw std::invalid_argument("cabinet spec: a shelf height must lie inside the cabinet");
+    }
+  }
+}
+
+std::optional<CabinetModel> BuildCabinet(const worldmodel::TableModel& table,
+                                         const std::vector<Eigen::Vector3d>& points_base,
+                                         const CabinetSpecParams& params) {
+  params.Validate();
+  const double t = params.wall_thickness_m;
+  const double h = params.height_m;
+  const double d = params.depth_m;
+  // Cabinet axes follow the table's front edge: x into the table, y along the edge to the left.
+  Eigen::Vector3d along = table.front_edge[1] - table.front_edge[0];
+  along.z() = 0;
+  if (along.norm() < 1e-6) throw std::invalid_argument("cabinet: the table's front edge is empty");
+  along.normalize();
+  const Eigen::Vector3d into(along.y(), -along.x(), 0.0);  // along rotated by -90 degrees
+  Eigen::Isometry3d X_base_front = Eigen::Isometry3d::Identity();
+  X_base_front.linear().col(0) = into;
+  X_base_front.linear().col(1) = along;
+  X_base_front.linear().col(2) = Eigen::Vector3d::UnitZ();
+  X_base_front.translation() = Eigen::Vector3d(table.front_edge[0].x(), table.front_edge[0].y(),
+                                               table.height_m);
+  const Eigen::Isometry3d X_front_base = X_base_front.inverse();
+  std::vector<Eigen::Vector3d> local;
+  local.reserve(points_base.size());
+  for (const auto& p : points_base) {
+    if (p.allFinite()) local.push_back(X_front_base * p);
+  }
+  // The table's left edge in this frame: the table box's extreme along `along`.
+  const Eigen::Vector3d table_left_base = table.top.Support(along);
+  const double table_left = (X_front_base * table_left_base).y();
+  const double left_outer = table_left - params.left_wall_inset_m;
+
+  // Right wall by the rightmost point above the table inside the cabinet's depth, below the first
+  // shelf (the bottom compartment is what the camera looks into).
+  const double first_shelf_bottom =
+      params.shelf_heights_m.empty() ? h - t : params.shelf_heights_m.front() - t;
+  std::vector<double> ys;
+  for (const auto& p : local) {
+    if (p.x() > 0.01 && p.x() < d - 0.01 && p.z() > 0.02 && p.z() < first_shelf_bottom - 0.01 &&
+        p.y() < left_outer - t) {
+      ys.push_back(p.y());
+    }
+  }
+  if (ys.empty()) return std::nullopt;
+  double right_inner = Quantile(ys, params.rightmost_quantile);
+
+  // A wall is measured by the points near its predicted inner face that lie inside a
+  // compartment: never at the height of a shelf or the top, whose front faces span the whole
+  // width and would pull the wall towards the middle.
+  const auto in_compartment = [&](double z) {
+    if (z < 0.02 || z > h - t - 0.01) return false;
+    for (double s : params.shelf_heights_m) {
+      if (z > s - t - 0.01 && z < s + 0.01) return false;
+    }
+    return true;
+  };
+  // The inner face is the strongest peak of the points' y within wall_search_m of the
+  // prediction (a vertical plane seen edge-on), refined by the median within fit_window_m / 2.
+  const auto measure_wall = [&](double predicted, int* count) {
+    *count = 0;
+    if (!params.fit_to_points) return predicted;
+    const double bin = 0.005;
+    const int bins = static_cast<int>(std::ceil(2 * params.wall_search_m / bin));
+    std::vector<int> histogram(bins + 2, 0);
+    std::vector<double> wall_ys;
+    for (const auto& p : local) {
+      const double dy = p.y() - (predicted - params.wall_search_m);
+      if (dy >= 0 && dy < 2 * params.wall_search_m && p.x() > 0.02 && p.x() < d - 0.02 &&
+          in_compartment(p.z())) {
+        ++histogram[1 + static_cast<int>(dy / bin)];
+        wall_ys.push_back(p.y());
+      }
+    }
+    int best = -1, best_count = 0;
+    for (int i = 1; i <= bins; ++i) {
+      const int c = histogram[i - 1] + histogram[i] + histogram[i + 1];
+      if (c > best_count) {
+        best_count = c;
+        best = i;
+      }
+    }
+    if (best < 0) return predicted;
+    const double peak = predicted - params.wall_search_m + (best - 0.5) * bin;
+    std::vector<double> near;
+    for (double y : wall_ys) {
+      if (std::abs(y - peak) < 0.5 * params.fit_window_m) near.push_back(y);
+    }
+    *count = static_cast<int>(near.size());
+    if (*count < params.min_fit_points) return predicted;
+    return Quantile(near, 0.5);
+  };
+
+  CabinetModel cab;
+  int right_count = 0, left_count = 0;
+  right_inner = measure_wall(right_inner, &right_count);
+  const double left_inner = measure_wall(left_outer - t, &left_count);
+  const double right_outer = right_inner - t;
+  const double left_outer_fit = left_inner + t;
+  const double w = left_outer_fit - right_outer;
+  if (!(w > 2 * t + 0.02)) return std::nullopt;  // the walls would leave no room between them
+  const double y_mid = 0.5 * (left_outer_fit + right_outer);
+  const Eigen::Isometry3d X_base_cabinet =
+      X_base_front * Eigen::Translation3d(0.5 * d, y_mid, 0.0);
+  cab.X_base_cabinet = X_base_cabinet;
+  cab.outer_size = Eigen::Vector3d(d, w, h);
+  const auto to_cab = [&](const Eigen::Vector3d& front_frame) -> Eigen::Vector3d {
+    return front_frame - Eigen::Vector3d(0.5 * d, y_mid, 0.0);
+  };
+
+  // Horizontal parts: measured by their top surfaces (the 90 % height quantile of the points
+  // from the window below the predicted top to 1 cm above it, inside the cabinet's footprint
+  // between the walls). The window reaches little above, so objects standing on a shelf do not
+  // lift it; the quantile keeps the front face's points from lowering it.
+  const auto measure_top = [&](double predicted_top, int* count) {
+    std::vector<double> z;
+    for (const auto& p : local) {
+      if (p.z() > predicted_top - params.fit_window_m && p.z() < predicted_top + 0.01 &&
+          p.x() > 0.0 && p.x() < d &&
+          p.y() > right_inner + 0.01 && p.y() < left_inner - 0.01) {
+        z.push_back(p.z());
+      }
+    }
+    *count = static_cast<int>(z.size());
+    if (!params.fit_to_points || *count < params.min_fit_points) return predicted_top;
+    return Quantile(z, 0.9);
+  };
+
+  const double inner_w = w - 2 * t;
+  const double inner_d = params.has_back ? d - t : d;
+  const double inner_x = params.has_back ? -0.5 * t : 0.0;
+  cab.parts.push_back({"cabinet_left",
+                       Part(X_base_cabinet, to_cab({0.5 * d, left_outer_fit - 0.5 * t, 0.5 * h}),
+                            {d, t, h}),
+                       left_count >= params.min_fit_points && params.fit_to_points, left_count});
+  cab.parts.push_back({"cabinet_right",
+                       Part(X_base_cabinet, to_cab({0.5 * d, right_outer + 0.5 * t, 0.5 * h}),
+                            {d, t, h}),
+                       right_count >= params.min_fit_points && params.fit_to_points, right_count});
+  int top_count = 0;
+  const double top = measure_top(h, &top_count);
+  cab.parts.push_back({"cabinet_top",
+                       Part(X_base_cabinet, Eigen::Vector3d(inner_x, 0, top - 0.5 * t),
+                            {inner_d, inner_w, t}),
+                       top_count >= params.min_fit_points && params.fit_to_points, top_count});
+  for (std::size_t i = 0; i < params.shelf_heights_m.size(); ++i) {
+    int count = 0;
+    const double s = measure_top(params.shelf_heights_m[i], &count);
+    cab.parts.push_back({"cabinet_shelf" + std::to_string(i),
+                         Part(X_base_cabinet, Eigen::Vector3d(inner_x, 0, s - 0.5 * t),
+                              {inner_d, inner_w, t}),
+                         count >= params.min_fit_points && params.fit_to_points, count});
+  }
+  if (params.has_back) {
+    cab.parts.push_back({"cabinet_back",
+                         Part(X_base_cabinet, Eigen::Vector3d(0.5 * (d - t), 0, 0.5 * (h - t)),
+                              {t, inner_w, h - t}),
+                         false, 0});
+  }
+  return cab;
+}
+
+}  // namespace pickplace::segmentation

@@ -1,0 +1,86 @@
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "segmentation/surface_samples.h"
+#include "segmentation/table_finder.h"
+
+namespace pickplace::segmentation {
+
+/// Parameters of object segmentation on a table.
+struct ObjectSegmenterParams {
+  /// Object samples lie above the table's inlier band, at most max_height_m above the table and
+  /// inside the table's hull grown by hull_margin_m (the polygonal prism of the ROS tabletop
+  /// pipeline).
+  double max_height_m = 0.5;
+  double hull_margin_m = 0.0;
+  /// Samples inside the inlier band whose normal is tilted more than this from up (radians) are
+  /// object samples too (the lowest centimetre of an object's sides).
+  double band_min_tilt_rad = 1.1;
+
+  /// Pieces ("supervoxels"): cells of cell_size x cell_size samples (organized clouds) or cubes of
+  /// cell_size_m (unorganized), split where neighbouring normals differ by more than
+  /// piece_max_normal_angle_rad.
+  int cell_size = 6;
+  double cell_size_m = 0.03;
+  double piece_max_normal_angle_rad = 0.35;
+
+  /// Locally convex connected patches (LCCP, Stein et al. CVPR 2014): neighbouring pieces join
+  /// when they meet at a convex edge, or at a concave one flatter than concavity_tolerance_rad;
+  /// the sanity criterion rejects convex-looking steps.
+  double concavity_tolerance_rad = 10.0 * M_PI / 180.0;
+  /// Concave connections also join when they curve gently: the angle between the normals is
+  /// at most the distance between the pieces over this radius (the inside of a bowl, unlike the
+  /// crease between stacked boxes).
+  double min_concave_radius_m = 0.05;
+  bool sanity_criterion = true;
+
+  /// Segments of fewer input points join their neighbour with the longest common boundary.
+  int min_segment_points = 150;
+  /// Objects of fewer input points are dropped (their points stay unassigned).
+  int min_object_points = 300;
+
+  /// Organized clouds: join segments that an occluder cuts apart: similar colours, one smooth
+  /// surface through both (a quadric fits their union nearly as well as each alone), and
+  /// something in front of that surface all along the gap between them.
+  bool merge_occluded = true;
+  double min_colour_similarity = 0.5;   ///< histogram intersection, 0..1
+  double max_union_rms_ratio = 1.5;     ///< union fit RMS / separate fits' RMS
+  double union_rms_slack_m = 0.001;     ///< added to the allowed RMS
+  double max_union_normal_angle_rad = 0.6;
+  double occluder_margin_m = 0.02;      ///< how far in front an occluder must be
+  double max_gap_fraction = 0.4;        ///< of the image diagonal
+
+  /// Join the inside of a container (a concave segment, radius of curvature below
+  /// container_max_radius_m) to its outside, which a rim too thin to see separates from it: the
+  /// outlines of both on the table are arcs of one circle (centres and radii within
+  /// max_container_offset of the radius).
+  bool join_containers = true;
+  double container_max_radius_m = 0.25;
+  double max_container_offset = 0.35;
+
+  /// Throws std::invalid_argument when a value is out of range.
+  void Validate() const;
+};
+
+/// Objects found among samples: one id per sample.
+struct ObjectSamples {
+  /// Per sample: the object (0..count-1, by decreasing size) or -1.
+  std::vector<std::int32_t> object_of_sample;
+  std::size_t count = 0;
+  /// Diagnostics: pieces, segments after LCCP, joins across occluders and of containers.
+  std::size_t pieces = 0;
+  std::size_t convex_segments = 0;
+  std::size_t occlusion_joins = 0;
+  std::size_t container_joins = 0;
+};
+
+/// Segments the objects on a table among samples (sensor frame). Throws std::invalid_argument on
+/// invalid params or a table that does not belong to these samples.
+ObjectSamples SegmentObjectsInSamples(const SurfaceSamples& samples, const TableSamples& table,
+                                      const TableFinderParams& table_params,
+                                      const ObjectSegmenterParams& params,
+                                      const NoiseModel& noise);
+
+}  // namespace pickplace::segmentation

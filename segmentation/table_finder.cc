@@ -1,0 +1,317 @@
+#include "segmentation/table_finder.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+
+#include <Eigen/Eigenvalues>
+
+#include "segmentation/geometry_2d.h"
+#include "segmentation/union_find.h"
+
+namespace pickplace::segmentation {
+namespace {
+
+// A plane through the samples' mean with the direction of least variance as normal.
+std::optional<Plane> FitPlane(const SurfaceSamples& s, const std::vector<std::uint32_t>& idx) {
+  if (idx.size() < 3) return std::nullopt;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (std::uint32_t i : idx) mean += s.position[i].cast<double>();
+  mean /= static_cast<double>(idx.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (std::uint32_t i : idx) {
+    const Eigen::Vector3d d = s.position[i].cast<double>() - mean;
+    cov += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  if (eig.info() != Eigen::Success) return std::nullopt;
+  Plane plane;
+  plane.normal = eig.eigenvectors().col(0).normalized();
+  plane.offset = -plane.normal.dot(mean);
+  return plane;
+}
+
+// Turns the plane's normal towards up, or towards the sensor at the origin.
+void Orient(Plane& plane, const std::optional<Eigen::Vector3d>& up) {
+  const bool flip = up ? plane.normal.dot(*up) < 0.0 : plane.offset < 0.0;
+  if (flip) {
+    plane.normal = -plane.normal;
+    plane.offset = -plane.offset;
+  }
+}
+
+}  // namespace
+
+Plane Plane::TransformedBy(const Eigen::Isometry3d& X_G_F) const {
+  Plane out;
+  out.normal = X_G_F.linear() * normal;
+  // A point of the plane: -offset * normal.
+  const Eigen::Vector3d p_G = X_G_F * (-offset * normal);
+  out.offset = -out.normal.dot(p_G);
+  return out;
+}
+
+std::string TableStatusName(TableStatus status) {
+  switch (status) {
+    case TableStatus::kFound:
+      return "found";
+    case TableStatus::kNoValidPoints:
+      return "no valid points";
+    case TableStatus::kNoPlane:
+      return "no plane";
+  }
+  return "unknown";
+}
+
+void TableFinderParams::Validate() const {
+  const auto bad = [](const std::string& what) {
+    throw std::invalid_argument("TableFinderParams: " + what);
+  };
+  if (up && (!up->allFinite() || up->norm() < 1e-9)) bad("up must be finite and non-zero");
+  if (!(max_tilt_rad >= 0.0 && max_tilt_rad <= M_PI / 2)) bad("max_tilt_rad must be in [0, pi/2]");
+  if (!(max_normal_angle_rad > 0.0 && max_normal_angle_rad <= M_PI / 2)) {
+    bad("max_normal_angle_rad must be in (0, pi/2]");
+  }
+  if (!(inlier_distance_m >= 0.0 && std::isfinite(inlier_distance_m)) ||
+      !(inlier_sigmas >= 0.0 && std::isfinite(inlier_sigmas)) ||
+      inlier_distance_m + inlier_sigmas <= 0.0) {
+    bad("inlier_distance_m and inlier_sigmas must be >= 0, not both 0");
+  }
+  if (ransac_iterations < 1 || ransac_subsample < 3 || refinement_iterations < 0) {
+    bad("ransac_iterations >= 1, ransac_subsample >= 3, refinement_iterations >= 0 required");
+  }
+  if (min_samples < 3 || !(min_sample_fraction >= 0.0 && min_sample_fraction <= 1.0) ||
+      !(min_area_m2 >= 0.0) || !(min_piece_fraction >= 0.0 && min_piece_fraction <= 1.0)) {
+    bad("min_samples >= 3 and the fractions in [0, 1] and min_area_m2 >= 0 required");
+  }
+}
+
+std::optional<TableSamples> FindTableInSamples(const SurfaceSamples& s,
+                                               const TableFinderParams& params,
+                                               const NoiseModel& noise,
+                                               const std::optional<Eigen::Vector3d>& up_sensor) {
+  params.Validate();
+  std::optional<Eigen::Vector3d> up;
+  if (up_sensor) up = up_sensor->normalized();
+  const double cos_normal = std::cos(params.max_normal_angle_rad);
+  const double cos_tilt = std::cos(params.max_tilt_rad);
+  const double cos_prefilter = std::cos(std::min(M_PI / 2, params.max_tilt_rad +
+                                                               params.max_normal_angle_rad));
+
+  std::size_t valid_count = 0;
+  std::vector<std::uint32_t> candidates;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (!s.valid[i]) continue;
+    ++valid_count;
+    if (!s.normal[i].allFinite()) continue;
+    if (up && s.normal[i].cast<double>().dot(*up) < cos_prefilter) continue;
+    candidates.push_back(static_cast<std::uint32_t>(i));
+  }
+  if (candidates.size() < static_cast<std::size_t>(std::max(params.min_samples, 3))) {
+    return std::nullopt;
+  }
+
+  // Deterministic random numbers: mt19937's sequence is fixed by the standard (the library's
+  // distributions are not, so we reduce by modulo; the bias is negligible here).
+  std::mt19937 rng(params.seed);
+  const auto pick = [&](std::size_t n) { return static_cast<std::size_t>(rng() % n); };
+  std::vector<std::uint32_t> subsample;
+  const std::size_t m = std::min<std::size_t>(params.ransac_subsample, candidates.size());
+  if (m == candidates.size()) {
+    subsample = candidates;
+  } else {
+    subsample.reserve(m);
+    for (std::size_t i = 0; i < m; ++i) subsample.push_back(candidates[pick(candidates.size())]);
+  }
+  std::vector<float> tolerance(s.size(), 0.0f);
+  for (std::uint32_t i : candidates) {
+    tolerance[i] = static_cast<float>(params.InlierDistance(s.range[i], noise));
+  }
+  const auto is_inlier = [&](std::uint32_t i, const Plane& plane, double cos_limit) {
+    const Eigen::Vector3d p = s.position[i].cast<double>();
+    if (std::abs(plane.SignedDistance(p)) > tolerance[i]) return false;
+    const double c = s.normal[i].cast<double>().dot(plane.normal);
+    return std::abs(c) >= cos_limit;
+  };
+
+  std::optional<Plane> best;
+  std::size_t best_score = 0;
+  for (int it = 0; it < params.ransac_iterations; ++it) {
+    const std::uint32_t a = subsample[pick(subsample.size())];
+    const std::uint32_t b = subsample[pick(subsample.size())];
+    const std::uint32_t c = subsample[pick(subsample.size())];
+    const Eigen::Vector3d pa = s.position[a].cast<double>();
+    const Eigen::Vector3d n = (s.position[b].cast<double>() - pa)
+                                  .cross(s.position[c].cast<double>() - pa);
+    if (n.norm() < 1e-8) continue;
+    Plane plane;
+    plane.normal = n.normalized();
+    plane.offset = -plane.normal.dot(pa);
+    Orient(plane, up);
+    if (up && plane.normal.dot(*up) < cos_tilt) continue;
+    if (!is_inlier(a, plane, cos_normal) || !is_inlier(b, plane, cos_normal) ||
+        !is_inlier(c, plane, cos_normal)) {
+      continue;
+    }
+    std::size_t score = 0;
+    for (std::uint32_t i : subsample) score += is_inlier(i, plane, cos_normal) ? 1 : 0;
+    if (score > best_score) {
+      best_score = score;
+      best = plane;
+    }
+  }
+  if (!best) return std::nullopt;
+
+  // Least-squares refits on all inliers.
+  Plane plane = *best;
+  std::vector<std::uint32_t> inliers;
+  for (int it = 0; it <= params.refinement_iterations; ++it) {
+    inliers.clear();
+    for (std::uint32_t i : candidates) {
+      if (is_inlier(i, plane, cos_normal)) inliers.push_back(i);
+    }
+    if (it == params.refinement_iterations) break;
+    const std::optional<Plane> refit = FitPlane(s, inliers);
+    if (!refit) break;
+    Plane next = *refit;
+    Orient(next, up ? up : std::optional<Eigen::Vector3d>(plane.normal));
+    if (up && next.normal.dot(*up) < cos_tilt) break;
+    plane = next;
+  }
+  if (!up) Orient(plane, std::nullopt);
+
+  // The table: the large connected pieces of inliers.
+  std::vector<std::uint8_t> inlier_mask(s.size(), 0);
+  for (std::uint32_t i : inliers) inlier_mask[i] = 1;
+  UnionFind pieces(s.size());
+  for (const auto& e : s.edges) {
+    if (inlier_mask[e[0]] && inlier_mask[e[1]]) pieces.Unite(e[0], e[1]);
+  }
+  std::vector<std::uint32_t> piece_size(s.size(), 0);
+  std::uint32_t largest = 0;
+  for (std::uint32_t i : inliers) largest = std::max(largest, ++piece_size[pieces.Find(i)]);
+  TableSamples table;
+  table.is_table.assign(s.size(), 0);
+  for (std::uint32_t i : inliers) {
+    if (piece_size[pieces.Find(i)] >= params.min_piece_fraction * largest) {
+      table.is_table[i] = 1;
+      ++table.table_samples;
+    }
+  }
+  if (table.table_samples < static_cast<std::size_t>(params.min_samples) ||
+      table.table_samples < params.min_sample_fraction * valid_count) {
+    return std::nullopt;
+  }
+
+  table.plane_sensor = plane;
+  // In-plane axes: the sensor's x axis projected on the plane (any other axis if parallel).
+  Eigen::Vector3d u = Eigen::Vector3d::UnitX() - plane.normal.x() * plane.normal;
+  if (u.norm() < 1e-3) u = Eigen::Vector3d::UnitY() - plane.normal.y() * plane.normal;
+  table.axis_u = u.normalized();
+  table.axis_v = plane.normal.cross(table.axis_u);
+  std::vector<Eigen::Vector2d> uv;
+  uv.reserve(table.table_samples);
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (!table.is_table[i]) continue;
+    const Eigen::Vector3d p = s.position[i].cast<double>();
+    uv.push_back(table.Project(p));
+    centroid += p;
+  }
+  centroid /= static_cast<double>(table.table_samples);
+  table.centroid_sensor = centroid - plane.SignedDistance(centroid) * plane.normal;
+  table.hull_uv = ConvexHull2d(std::move(uv));
+  if (table.hull_uv.size() < 3 || PolygonArea(table.hull_uv) < params.min_area_m2) {
+    return std::nullopt;
+  }
+  return table;
+}
+
+Table MakeTable(const TableSamples& found, const Eigen::Isometry3d& X_work_sensor) {
+  Table t;
+  const Plane& ps = found.plane_sensor;
+  t.plane = ps.TransformedBy(X_work_sensor);
+  t.up = t.plane.normal;
+  t.height_m = -t.plane.offset;
+  const auto to_3d = [&](const Eigen::Vector2d& q) {
+    return Eigen::Vector3d(q.x() * found.axis_u + q.y() * found.axis_v - ps.offset * ps.normal);
+  };
+  t.hull.reserve(found.hull_uv.size());
+  for (const auto& q : found.hull_uv) t.hull.push_back(X_work_sensor * to_3d(q));
+  t.area_m2 = PolygonArea(found.hull_uv);
+  // The sensor sits at the origin of the sensor frame; its projection on the plane is (0, 0).
+  const std::size_t n = found.hull_uv.size();
+  std::size_t front = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = DistanceToSegment(Eigen::Vector2d::Zero(), found.hull_uv[i],
+                                       found.hull_uv[(i + 1) % n]);
+    if (d < best) {
+      best = d;
+      front = i;
+    }
+  }
+  t.front_edge = {t.hull[front], t.hull[(front + 1) % n]};
+  t.centroid = X_work_sensor * found.centroid_sensor;
+
+  Eigen::Vector3d x = t.front_edge[1] - t.front_edge[0];
+  x -= x.dot(t.up) * t.up;
+  if (x.norm() < 1e-9) x = X_work_sensor.linear() * found.axis_u;
+  x.normalize();
+  Eigen::Vector3d y = t.up.cross(x);
+  const Eigen::Vector3d sensor = X_work_sensor.translation();
+  if (y.dot(t.centroid - sensor) < 0.0) {
+    x = -x;
+    y = -y;
+  }
+  t.X_F_table.linear().col(0) = x;
+  t.X_F_table.linear().col(1) = y;
+  t.X_F_table.linear().col(2) = t.up;
+  t.X_F_table.translation() = t.centroid;
+  return t;
+}
+
+TableResult FindTable(const worldmodel::PointCloud& cloud, const TableFinderParams& params,
+                      const SamplingParams& sampling, WorkFrame frame) {
+  const auto start = std::chrono::steady_clock::now();
+  params.Validate();
+  const SurfaceSamples samples = SampleSurface(cloud, sampling);
+  TableResult result;
+  const auto finish = [&]() {
+    result.elapsed_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+            .count();
+    return result;
+  };
+  if (std::none_of(samples.valid.begin(), samples.valid.end(), [](std::uint8_t v) { return v; })) {
+    result.status = TableStatus::kNoValidPoints;
+    return finish();
+  }
+  const Eigen::Isometry3d X_work_sensor =
+      frame == WorkFrame::kBase ? cloud.X_base_sensor : Eigen::Isometry3d::Identity();
+  std::optional<Eigen::Vector3d> up_sensor;
+  if (params.up) up_sensor = X_work_sensor.linear().transpose() * params.up->normalized();
+  const std::optional<TableSamples> found =
+      FindTableInSamples(samples, params, sampling.noise, up_sensor);
+  if (!found) {
+    result.status = TableStatus::kNoPlane;
+    return finish();
+  }
+  result.status = TableStatus::kFound;
+  result.table = MakeTable(*found, X_work_sensor);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (samples.sample_of_point[i] < 0) continue;
+    const Eigen::Vector3d p = cloud.points[i].cast<double>();
+    const double tolerance = params.InlierDistance(p.norm(), sampling.noise);
+    if (std::abs(found->plane_sensor.SignedDistance(p)) > tolerance) continue;
+    if (!InConvexPolygon(found->hull_uv, found->Project(p))) continue;
+    result.inliers.push_back(static_cast<std::uint32_t>(i));
+  }
+  return finish();
+}
+
+}  // namespace pickplace::segmentation
