@@ -11,8 +11,8 @@
 #include "drivers/pictures/map_pictures.h"
 #include "pipeline/perception.h"
 #include "pipeline/scene_comparison.h"
-#include "worldmodel/scene_yaml.h"
 #include "worldmodel/pose.h"
+#include "worldmodel/scene_yaml.h"
 
 namespace pickplace::apps {
 namespace {
@@ -41,10 +41,6 @@ std::string WorldJson(const pipeline::PerceptionResult& r, const std::string& so
     j.EndArray();
     j.BeginObject("extent");
     WriteBox(j, w.table->top);
-    j.Value("front_seen", w.table->front_seen);
-    j.Value("back_seen", w.table->back_seen);
-    j.Value("left_seen", w.table->left_seen);
-    j.Value("right_seen", w.table->right_seen);
     j.EndObject();
     j.EndObject();
   }
@@ -65,6 +61,15 @@ std::string WorldJson(const pipeline::PerceptionResult& r, const std::string& so
     j.EndArray();
     j.EndObject();
   }
+  j.BeginArray("horizontal_planes");
+  for (const auto& pl : r.segmentation.planes) {
+    j.BeginObject();
+    j.Value("height", pl.height_m);
+    j.Value("points", pl.points);
+    j.Value("in_table_height_band", pl.in_height_band);
+    j.EndObject();
+  }
+  j.EndArray();
   j.BeginArray("objects");
   for (const auto& o : w.objects) {
     j.BeginObject();
@@ -124,11 +129,12 @@ void WriteDump(const worldmodel::CollisionMap& map, const std::string& path) {
 }  // namespace
 
 int RunProcess(const std::vector<std::string>& args) {
-  ArgParser p("process",
-              "Builds the world model and the three-layer collision map from recorded clouds: a\n"
-              "recording folder (as `simulate` writes), or a stereo and a laser PCD. Writes\n"
-              "world.json, collision_map.pcd (PointXYZL, label = layer 1/2/3), laser.bt (OctoMap),\n"
-              "collision_map.png and known_objects.png into the output folder.");
+  ArgParser p(
+      "process",
+      "Builds the world model and the three-layer collision map from recorded clouds: a\n"
+      "recording folder (as `simulate` writes), or a stereo and a laser PCD. Writes\n"
+      "world.json, collision_map.pcd (PointXYZL, label = layer 1/2/3), laser.bt (OctoMap),\n"
+      "collision_map.png and known_objects.png into the output folder.");
   p.AddPositional("RECORDING", "a recording folder (with manifest.yaml)", false);
   p.AddOption("stereo", "FILE", "a narrow-stereo PCD (instead of a recording)");
   p.AddOption("laser", "FILE", "an assembled laser-sweep PCD (with --stereo)");
@@ -203,13 +209,15 @@ int RunProcess(const std::vector<std::string>& args) {
 
   if (!quiet) {
     if (w.table) {
-      std::printf("table: top at z %.3f m (base_link), front edge at x %.3f, extent %.2f x %.2f m\n",
-                  w.table->height_m, w.table->front_edge[0].x(), w.table->top.size().x(),
-                  w.table->top.size().y());
+      std::printf(
+          "table: top at z %.3f m (base_link), front edge at x %.3f, extent %.2f x %.2f m\n",
+          w.table->height_m, w.table->front_edge[0].x(), w.table->top.size().x(),
+          w.table->top.size().y());
     }
     if (w.cabinet) {
       std::string measured, assumed;
-      for (const auto& part : w.cabinet->parts) (part.measured ? measured : assumed) += " " + part.id;
+      for (const auto& part : w.cabinet->parts)
+        (part.measured ? measured : assumed) += " " + part.id;
       std::printf("cabinet: %zu parts; measured:%s; assumed:%s\n", w.cabinet->parts.size(),
                   measured.empty() ? " none" : measured.c_str(),
                   assumed.empty() ? " none" : assumed.c_str());
@@ -248,8 +256,9 @@ int RunProcess(const std::vector<std::string>& args) {
         }
       }
     }
-    std::printf("wrote %s: world.json collision_map.pcd laser.bt collision_map.png known_objects.png\n",
-                out.string().c_str());
+    std::printf(
+        "wrote %s: world.json collision_map.pcd laser.bt collision_map.png known_objects.png\n",
+        out.string().c_str());
   }
   return w.table ? 0 : 1;
 }

@@ -61,9 +61,10 @@ PerceptionResult Perception::Update(const SensorFrame& frame) {
   const worldmodel::PointCloud stereo = Crop(frame.stereo, params_);
   const auto t1 = Clock::now();
 
-  PerceptionResult r{worldmodel::WorldModel{{}, {}, {}, worldmodel::CollisionMap(params_.collision_map), {}},
-                     {},
-                     {}};
+  PerceptionResult r{
+      worldmodel::WorldModel{{}, {}, {}, worldmodel::CollisionMap(params_.collision_map), {}},
+      {},
+      {}};
   r.segmentation = segmentation::SegmentScene(stereo, last_laser_ ? &*last_laser_ : nullptr,
                                               params_.segmenter, previous_objects_);
   r.world.table = r.segmentation.table;

@@ -59,7 +59,8 @@ SceneComparison CompareWithScene(const worldmodel::WorldModel& world,
         best = (fc - centre).norm();
         r.found_id = f.id;
         r.centre_error = best;
-        r.same_shape = f.cylinder.has_value() == std::holds_alternative<worldmodel::Cylinder>(o.shape);
+        r.same_shape =
+            f.cylinder.has_value() == std::holds_alternative<worldmodel::Cylinder>(o.shape);
       }
     }
     c.objects.push_back(r);

@@ -36,8 +36,7 @@ void CabinetSpecParams::Validate() const {
   const auto positive = [](double v) { return std::isfinite(v) && v > 0; };
   if (!positive(height_m) || !positive(depth_m) || !positive(wall_thickness_m) ||
       !std::isfinite(left_wall_inset_m) || !positive(fit_window_m) || !positive(wall_search_m) ||
-      min_fit_points < 1 ||
-      !(rightmost_quantile >= 0 && rightmost_quantile < 0.5)) {
+      min_fit_points < 1 || !(rightmost_quantile >= 0 && rightmost_quantile < 0.5)) {
     throw std::invalid_argument(
         "cabinet spec: height, depth, wall thickness and fit window must be positive, the "
         "quantile in [0, 0.5)");
@@ -66,8 +65,8 @@ std::optional<CabinetModel> BuildCabinet(const worldmodel::TableModel& table,
   X_base_front.linear().col(0) = into;
   X_base_front.linear().col(1) = along;
   X_base_front.linear().col(2) = Eigen::Vector3d::UnitZ();
-  X_base_front.translation() = Eigen::Vector3d(table.front_edge[0].x(), table.front_edge[0].y(),
-                                               table.height_m);
+  X_base_front.translation() =
+      Eigen::Vector3d(table.front_edge[0].x(), table.front_edge[0].y(), table.height_m);
   const Eigen::Isometry3d X_front_base = X_base_front.inverse();
   std::vector<Eigen::Vector3d> local;
   local.reserve(points_base.size());
@@ -148,8 +147,7 @@ std::optional<CabinetModel> BuildCabinet(const worldmodel::TableModel& table,
   const double w = left_outer_fit - right_outer;
   if (!(w > 2 * t + 0.02)) return std::nullopt;  // the walls would leave no room between them
   const double y_mid = 0.5 * (left_outer_fit + right_outer);
-  const Eigen::Isometry3d X_base_cabinet =
-      X_base_front * Eigen::Translation3d(0.5 * d, y_mid, 0.0);
+  const Eigen::Isometry3d X_base_cabinet = X_base_front * Eigen::Translation3d(0.5 * d, y_mid, 0.0);
   cab.X_base_cabinet = X_base_cabinet;
   cab.outer_size = Eigen::Vector3d(d, w, h);
   const auto to_cab = [&](const Eigen::Vector3d& front_frame) -> Eigen::Vector3d {
@@ -164,8 +162,7 @@ std::optional<CabinetModel> BuildCabinet(const worldmodel::TableModel& table,
     std::vector<double> z;
     for (const auto& p : local) {
       if (p.z() > predicted_top - params.fit_window_m && p.z() < predicted_top + 0.01 &&
-          p.x() > 0.0 && p.x() < d &&
-          p.y() > right_inner + 0.01 && p.y() < left_inner - 0.01) {
+          p.x() > 0.0 && p.x() < d && p.y() > right_inner + 0.01 && p.y() < left_inner - 0.01) {
         z.push_back(p.z());
       }
     }
@@ -177,27 +174,27 @@ std::optional<CabinetModel> BuildCabinet(const worldmodel::TableModel& table,
   const double inner_w = w - 2 * t;
   const double inner_d = params.has_back ? d - t : d;
   const double inner_x = params.has_back ? -0.5 * t : 0.0;
-  cab.parts.push_back({"cabinet_left",
-                       Part(X_base_cabinet, to_cab({0.5 * d, left_outer_fit - 0.5 * t, 0.5 * h}),
-                            {d, t, h}),
-                       left_count >= params.min_fit_points && params.fit_to_points, left_count});
-  cab.parts.push_back({"cabinet_right",
-                       Part(X_base_cabinet, to_cab({0.5 * d, right_outer + 0.5 * t, 0.5 * h}),
-                            {d, t, h}),
-                       right_count >= params.min_fit_points && params.fit_to_points, right_count});
+  cab.parts.push_back(
+      {"cabinet_left",
+       Part(X_base_cabinet, to_cab({0.5 * d, left_outer_fit - 0.5 * t, 0.5 * h}), {d, t, h}),
+       left_count >= params.min_fit_points && params.fit_to_points, left_count});
+  cab.parts.push_back(
+      {"cabinet_right",
+       Part(X_base_cabinet, to_cab({0.5 * d, right_outer + 0.5 * t, 0.5 * h}), {d, t, h}),
+       right_count >= params.min_fit_points && params.fit_to_points, right_count});
   int top_count = 0;
   const double top = measure_top(h, &top_count);
-  cab.parts.push_back({"cabinet_top",
-                       Part(X_base_cabinet, Eigen::Vector3d(inner_x, 0, top - 0.5 * t),
-                            {inner_d, inner_w, t}),
-                       top_count >= params.min_fit_points && params.fit_to_points, top_count});
+  cab.parts.push_back(
+      {"cabinet_top",
+       Part(X_base_cabinet, Eigen::Vector3d(inner_x, 0, top - 0.5 * t), {inner_d, inner_w, t}),
+       top_count >= params.min_fit_points && params.fit_to_points, top_count});
   for (std::size_t i = 0; i < params.shelf_heights_m.size(); ++i) {
     int count = 0;
     const double s = measure_top(params.shelf_heights_m[i], &count);
-    cab.parts.push_back({"cabinet_shelf" + std::to_string(i),
-                         Part(X_base_cabinet, Eigen::Vector3d(inner_x, 0, s - 0.5 * t),
-                              {inner_d, inner_w, t}),
-                         count >= params.min_fit_points && params.fit_to_points, count});
+    cab.parts.push_back(
+        {"cabinet_shelf" + std::to_string(i),
+         Part(X_base_cabinet, Eigen::Vector3d(inner_x, 0, s - 0.5 * t), {inner_d, inner_w, t}),
+         count >= params.min_fit_points && params.fit_to_points, count});
   }
   if (params.has_back) {
     cab.parts.push_back({"cabinet_back",

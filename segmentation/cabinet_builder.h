@@ -42,8 +42,8 @@ struct CabinetSpecParams {
 /// in scene files: cabinet_left, cabinet_right, cabinet_top, cabinet_shelf<i>, cabinet_back.
 /// Returns nullopt when no point stands above the table inside the cabinet's depth (nothing to
 /// place the right wall by). Throws std::invalid_argument on invalid params.
-std::optional<worldmodel::CabinetModel> BuildCabinet(const worldmodel::TableModel& table,
-                                                     const std::vector<Eigen::Vector3d>& points_base,
-                                                     const CabinetSpecParams& params = {});
+std::optional<worldmodel::CabinetModel> BuildCabinet(
+    const worldmodel::TableModel& table, const std::vector<Eigen::Vector3d>& points_base,
+    const CabinetSpecParams& params = {});
 
 }  // namespace pickplace::segmentation

@@ -6,6 +6,8 @@
 #include <limits>
 #include <set>
 
+#include <Eigen/Eigenvalues>
+
 #include "worldmodel/overlap.h"
 #include "worldmodel/robot/pr2_model.h"
 
@@ -16,61 +18,127 @@ using worldmodel::ObjectModel;
 using worldmodel::OrientedBox;
 using worldmodel::TableModel;
 
-// The table as the scene sees it: a slab under the plane, spanning the stereo hull and the laser
-// points in the plane's band, with its sides along the stereo front edge.
+// The direction of the longest straight run of points (RANSAC line, 1 cm inlier band, at least
+// 30 inliers spanning 20 cm) among those facing the robot from `centre`, refined by a
+// least-squares fit of its inliers; nullopt without one. Deterministic.
+std::optional<Eigen::Vector2d> FrontFaceDirection(const std::vector<Eigen::Vector2d>& points,
+                                                  const Eigen::Vector2d& centre) {
+  if (points.size() < 30) return std::nullopt;
+  std::uint64_t state = 0x9e3779b97f4a7c15ULL;
+  const auto next = [&]() {
+    state ^= state << 13;
+    state ^= state >> 7;
+    state ^= state << 17;
+    return state;
+  };
+  std::size_t best_count = 0;
+  Eigen::Vector2d best_dir, best_point;
+  for (int it = 0; it < 300; ++it) {
+    const Eigen::Vector2d a = points[next() % points.size()], b = points[next() % points.size()];
+    if ((b - a).norm() < 0.05) continue;
+    const Eigen::Vector2d d = (b - a).normalized(), n(-d.y(), d.x());
+    // Only lines between the robot and the table's centre can be its front.
+    if ((n.dot(centre - a) > 0) == (n.dot(-a) > 0)) continue;
+    std::size_t count = 0;
+    for (const auto& p : points) count += std::abs(n.dot(p - a)) < 0.01;
+    if (count > best_count) {
+      best_count = count;
+      best_dir = d;
+      best_point = a;
+    }
+  }
+  if (best_count < 30) return std::nullopt;
+  const Eigen::Vector2d n(-best_dir.y(), best_dir.x());
+  std::vector<Eigen::Vector2d> inliers;
+  for (const auto& p : points) {
+    if (std::abs(n.dot(p - best_point)) < 0.01) inliers.push_back(p);
+  }
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& p : inliers) mean += p;
+  mean /= static_cast<double>(inliers.size());
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  for (const auto& p : inliers) cov += (p - mean) * (p - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
+  const Eigen::Vector2d dir = eig.eigenvectors().col(1);
+  double lo = 1e9, hi = -1e9;
+  for (const auto& p : inliers) {
+    lo = std::min(lo, dir.dot(p));
+    hi = std::max(hi, dir.dot(p));
+  }
+  if (hi - lo < 0.2) return std::nullopt;
+  return dir;
+}
+
+// The table as the scene sees it: a slab under the plane whose sides are the smallest rectangle
+// around the table's points in view: the stereo table hull and the laser returns in the plane's
+// band, which cover much more of the table than the camera's view. The front edge, nearest the
+// robot, is the camera's (the laser's 1 cm range noise would pull it towards the robot); the
+// laser extends the other sides by 1 % quantiles of its returns (sparse and noisy). The front
+// side is the one facing the robot.
 TableModel MakeTableModel(const Table& table, const worldmodel::PointCloud* laser,
                           const SceneSegmenterParams& params) {
   TableModel m;
   m.height_m = table.height_m;
-  Eigen::Vector3d a = table.front_edge[0], b = table.front_edge[1];
-  if (a.y() > b.y()) std::swap(a, b);  // right end first
-  Eigen::Vector3d along = b - a;
-  along.z() = 0;
-  if (along.norm() < 1e-6) along = Eigen::Vector3d::UnitY();
-  along.normalize();
-  const Eigen::Vector3d into(along.y(), -along.x(), 0.0);
-  // The camera sees the front edge (the edge nearest the robot) sharply; the laser, noisier,
-  // extends the other three sides where the camera's view ends, by robust quantiles of its
-  // points in the table's band (its returns from the table's front face would pull the front
-  // edge towards the robot by the range noise).
-  std::vector<Eigen::Vector3d> pts(table.hull.begin(), table.hull.end());
-  double s0 = 1e9, s1 = -1e9, t0 = 1e9, t1 = -1e9;
-  for (const auto& p : pts) {
-    s0 = std::min(s0, along.dot(p));
-    s1 = std::max(s1, along.dot(p));
-    t0 = std::min(t0, into.dot(p));
-    t1 = std::max(t1, into.dot(p));
-  }
+  std::vector<Eigen::Vector2d> stereo_xy, laser_xy;
+  for (const auto& p : table.hull) stereo_xy.emplace_back(p.x(), p.y());
   if (laser) {
-    std::vector<double> ls, lt;
     for (std::size_t i = 0; i < laser->size(); ++i) {
       if (!laser->points[i].allFinite()) continue;
       const Eigen::Vector3d p = laser->PointInBase(i);
-      if (std::abs(p.z() - table.height_m) < params.table_band_m && into.dot(p) > t0) {
-        ls.push_back(along.dot(p));
-        lt.push_back(into.dot(p));
-        pts.push_back(p);
-      }
-    }
-    if (ls.size() >= 20) {
-      std::sort(ls.begin(), ls.end());
-      std::sort(lt.begin(), lt.end());
-      const std::size_t k = ls.size() / 100;
-      s0 = std::min(s0, ls[k]);
-      s1 = std::max(s1, ls[ls.size() - 1 - k]);
-      t1 = std::max(t1, lt[lt.size() - 1 - k]);
+      const double dz = p.z() - table.height_m;
+      if (dz > -0.004 && dz < params.table_band_m) laser_xy.emplace_back(p.x(), p.y());
     }
   }
-  // Sides with points near them were seen; the rest is where the views ended.
-  const auto near = [&](double value, const Eigen::Vector3d& dir) {
-    int n = 0;
-    for (const auto& p : pts) n += std::abs(dir.dot(p) - value) < 0.02;
-    return n >= 5;
-  };
-  m.front_seen = near(t0, into);
-  m.back_seen = near(t1, into);
-  m.right_seen = near(s0, along);
-  m.left_seen = near(s1, along);
+  // Orientation: the table's front face as the laser sees it (the top slab's vertical face
+  // just below the plane, a straight line of returns in xy), found by RANSAC; without enough of
+  // it, the direction of the stereo hull's edge nearest the sensor. The laser line is preferred
+  // because the stereo hull's nearest edge may be where the camera's view ends, not the table.
+  std::vector<Eigen::Vector2d> face_xy;
+  if (laser) {
+    for (std::size_t i = 0; i < laser->size(); ++i) {
+      if (!laser->points[i].allFinite()) continue;
+      const Eigen::Vector3d p = laser->PointInBase(i);
+      const double dz = table.height_m - p.z();
+      if (dz > 0.006 && dz < params.table_thickness_m - 0.005) face_xy.emplace_back(p.x(), p.y());
+    }
+  }
+  Eigen::Vector2d axis = (table.front_edge[1] - table.front_edge[0]).head<2>();
+  if (axis.norm() < 1e-9) axis = Eigen::Vector2d::UnitY();
+  axis.normalize();
+  if (const auto line = FrontFaceDirection(face_xy, table.centroid.head<2>())) axis = *line;
+  // Of the four side normals, the one pointing most towards the robot (base_link origin) from
+  // the table's centroid is the front; `into` is its opposite, `along` points left.
+  const Eigen::Vector2d centre = table.centroid.head<2>();
+  const Eigen::Vector2d to_robot = -centre.normalized();
+  const Eigen::Vector2d perp(-axis.y(), axis.x());
+  Eigen::Vector2d front_normal = axis;
+  for (const Eigen::Vector2d& n : {axis, Eigen::Vector2d(-axis), perp, Eigen::Vector2d(-perp)}) {
+    if (n.dot(to_robot) > front_normal.dot(to_robot)) front_normal = n;
+  }
+  const Eigen::Vector3d into(-front_normal.x(), -front_normal.y(), 0.0);
+  const Eigen::Vector3d along(-into.y(), into.x(), 0.0);  // into turned +90 degrees: left
+  double s0 = 1e9, s1 = -1e9, t0 = 1e9, t1 = -1e9;
+  for (const auto& p : stereo_xy) {
+    const Eigen::Vector3d q(p.x(), p.y(), 0);
+    s0 = std::min(s0, along.dot(q));
+    s1 = std::max(s1, along.dot(q));
+    t0 = std::min(t0, into.dot(q));
+    t1 = std::max(t1, into.dot(q));
+  }
+  if (laser_xy.size() >= 20) {
+    std::vector<double> ls, lt;
+    for (const auto& p : laser_xy) {
+      const Eigen::Vector3d q(p.x(), p.y(), 0);
+      ls.push_back(along.dot(q));
+      lt.push_back(into.dot(q));
+    }
+    std::sort(ls.begin(), ls.end());
+    std::sort(lt.begin(), lt.end());
+    const std::size_t k = ls.size() / 100;
+    s0 = std::min(s0, ls[k]);
+    s1 = std::max(s1, ls[ls.size() - 1 - k]);
+    t1 = std::max(t1, lt[lt.size() - 1 - k]);  // the front stays the camera's: 1 cm sharper
+  }
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.linear().col(0) = into;
   X.linear().col(1) = along;
@@ -110,7 +178,7 @@ SceneSegmentation SegmentScene(const worldmodel::PointCloud& stereo,
     const TableResult found = FindTable(masked, seg.table, seg.sampling, WorkFrame::kBase);
     if (found.status == TableStatus::kNoValidPoints && k == 0) {
       out.status = SegmentationStatus::kNoValidPoints;
-      out.notes.push_back("the stereo cloud has no valid points");
+      out.notes.push_back("no table in view: the stereo cloud has no valid points");
       return out;
     }
     if (found.status != TableStatus::kFound) break;
@@ -133,7 +201,8 @@ SceneSegmentation SegmentScene(const worldmodel::PointCloud& stereo,
     out.notes.push_back("no table in view: no horizontal plane " +
                         std::to_string(params.min_table_height_m) + "-" +
                         std::to_string(params.max_table_height_m) + " m above the floor");
-    out.elapsed_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    out.elapsed_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     return out;
   }
   out.status = SegmentationStatus::kOk;
@@ -172,7 +241,8 @@ SceneSegmentation SegmentScene(const worldmodel::PointCloud& stereo,
     bool cabinet = false;
     if (out.cabinet) {
       for (const auto& part : out.cabinet->parts) {
-        cabinet |= worldmodel::Overlaps(shape, worldmodel::Shape(part.box), params.cabinet_margin_m);
+        cabinet |=
+            worldmodel::Overlaps(shape, worldmodel::Shape(part.box), params.cabinet_margin_m);
       }
     }
     if (cabinet) continue;

@@ -14,5 +14,6 @@ function(pickplace_test name)
 endfunction()
 
 add_subdirectory(worldmodel)
+add_subdirectory(pipeline)
 add_subdirectory(drivers)
 add_subdirectory(apps)

@@ -22,9 +22,6 @@ struct TableModel {
   std::array<Eigen::Vector3d, 2> front_edge{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   /// The top as a slab: its upper face is the top surface, its sides the measured extent.
   OrientedBox top{Eigen::Isometry3d::Identity(), Eigen::Vector3d::Zero()};
-  /// Which sides of the extent a sensor saw (front, back, left, right); the others are where the
-  /// view ended.
-  bool front_seen = false, back_seen = false, left_seen = false, right_seen = false;
 };
 
 /// One part of the cabinet, and whether points measured it or the world specification assumed it.
@@ -46,7 +43,7 @@ struct CabinetModel {
 struct ObjectModel {
   std::string id;  ///< thing0, thing1, ... kept across updates while the object stays put
   OrientedBox box{Eigen::Isometry3d::Identity(), Eigen::Vector3d::Zero()};  ///< gravity aligned
-  std::optional<Cylinder> cylinder;  ///< when it is round
+  std::optional<Cylinder> cylinder;                                         ///< when it is round
   Rgb colour;
   std::string support;  ///< "table" or a shelf id
   double top_above_support_m = 0.0;

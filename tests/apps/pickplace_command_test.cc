@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "drivers/pcd/pcd_io.h"
 #include "drivers/pcd/recording.h"
 #include "worldmodel/scene_yaml.h"
 
@@ -63,7 +64,7 @@ TEST_F(PickplaceCommandTest, UsageAndHelp) {
   EXPECT_EQ(help.status, 0);
   EXPECT_NE(help.out.find("simulate"), std::string::npos);
   EXPECT_NE(help.out.find("check-scene"), std::string::npos);
-  for (const char* cmd : {"simulate", "check-scene"}) {
+  for (const char* cmd : {"simulate", "check-scene", "process"}) {
     const Result r = RunPickplace(std::string(cmd) + " --help");
     EXPECT_EQ(r.status, 0) << cmd;
     EXPECT_NE(r.out.find(std::string("usage: pickplace ") + cmd), std::string::npos) << cmd;
@@ -164,6 +165,63 @@ TEST_F(PickplaceCommandTest, ShippedRecordingIsCurrent) {
       << "regenerate datasets/recordings/swap (see datasets/recordings/README.md)";
   EXPECT_TRUE(same(*fresh.frames[0].laser, *shipped.frames[0].laser))
       << "regenerate datasets/recordings/swap (see datasets/recordings/README.md)";
+}
+
+TEST_F(PickplaceCommandTest, ProcessWritesTheWorldModelAndTheCollisionMap) {
+  const Result r =
+      RunPickplace("process " + Datasets() + "/recordings/swap --out " + dir_.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("thing0   cylinder"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("against the ground truth"), std::string::npos);
+  for (const char* f :
+       {"world.json", "collision_map.pcd", "laser.bt", "collision_map.png", "known_objects.png"}) {
+    EXPECT_TRUE(fs::exists(dir_ / f)) << f;
+  }
+  const drivers::PcdContents dump = drivers::ReadPcd((dir_ / "collision_map.pcd").string());
+  ASSERT_EQ(dump.labels.size(), dump.cloud.size());
+  std::size_t per_layer[4] = {0, 0, 0, 0};
+  for (auto l : dump.labels) {
+    ASSERT_GE(l, 1u);
+    ASSERT_LE(l, 3u);
+    ++per_layer[l];
+  }
+  EXPECT_GT(per_layer[1], 1000u);
+  EXPECT_GT(per_layer[2], 100u);
+  EXPECT_GT(per_layer[3], 100u);
+  std::ifstream in(dir_ / "world.json");
+  std::stringstream json;
+  json << in.rdbuf();
+  for (const char* key : {"\"table\"", "\"front_edge\"", "\"cabinet_shelf0\"", "\"thing1\"",
+                          "\"cylinder\"", "\"timings_ms\"", "\"horizontal_planes\""}) {
+    EXPECT_NE(json.str().find(key), std::string::npos) << key;
+  }
+}
+
+TEST_F(PickplaceCommandTest, ProcessTakesStereoAndLaserFiles) {
+  const std::string rec = Datasets() + "/recordings/swap";
+  const Result r = RunPickplace("process --quiet --stereo " + rec + "/stereo.pcd --laser " + rec +
+                                "/laser.pcd --out " + dir_.string());
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_TRUE(fs::exists(dir_ / "world.json"));
+}
+
+TEST_F(PickplaceCommandTest, ProcessRejectsBadInputWithOneLine) {
+  const Result missing =
+      RunPickplace("process " + (dir_ / "nothing").string() + " --out " + (dir_ / "o").string());
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_EQ(Lines(missing.out), 1u) << missing.out;
+  const Result both = RunPickplace("process " + Datasets() + "/recordings/swap --stereo x.pcd");
+  EXPECT_EQ(both.status, 2);
+  EXPECT_EQ(Lines(both.out), 1u) << both.out;
+  const Result none = RunPickplace("process --out " + dir_.string());
+  EXPECT_EQ(none.status, 2);
+  fs::create_directories(dir_);
+  std::ofstream(dir_ / "broken.pcd") << "VERSION 0.7\nFIELDS x y z\n";
+  const Result broken = RunPickplace("process --quiet --stereo " + (dir_ / "broken.pcd").string() +
+                                     " --out " + (dir_ / "o").string());
+  EXPECT_EQ(broken.status, 1);
+  EXPECT_EQ(Lines(broken.out), 1u) << broken.out;
+  EXPECT_NE(broken.out.find("broken.pcd"), std::string::npos);
 }
 
 }  // namespace
