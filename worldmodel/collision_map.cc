@@ -1,6 +1,11 @@
 #include "worldmodel/collision_map.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <stdexcept>
 #include <unordered_set>
 
@@ -150,11 +155,21 @@ const KnownObject* CollisionMap::FindKnownObject(const std::string& id) const {
 
 void CollisionMap::SetStereoPoints(const std::vector<Eigen::Vector3d>& p_base) {
   impl_->stereo.clear();
+  // Axis-aligned bounds of each known object grown by the margin: a cheap first test.
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> bounds;
+  for (const auto& k : known_) {
+    const OrientedBox b = BoundingBox(k.shape);
+    const Eigen::Vector3d e = b.pose().linear().cwiseAbs() * b.half_extents() +
+                              Eigen::Vector3d::Constant(params_.known_object_margin_m);
+    bounds.emplace_back(b.center() - e, b.center() + e);
+  }
   for (const auto& p : p_base) {
     if (!InRange(p, params_.stereo_voxel_m)) continue;
     bool known = false;
-    for (const auto& k : known_) {
-      if (SignedDistance(k.shape, p) <= params_.known_object_margin_m) {
+    for (std::size_t i = 0; i < known_.size(); ++i) {
+      const auto& [lo, hi] = bounds[i];
+      if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
+      if (SignedDistance(known_[i].shape, p) <= params_.known_object_margin_m) {
         known = true;
         break;
       }
@@ -171,16 +186,19 @@ void CollisionMap::SetLaserPoints(const std::vector<Eigen::Vector3d>& p_base,
   auto& tree = impl_->octree;
   tree.clear();
   impl_->laser.clear();
-  octomap::Pointcloud scan;
-  scan.reserve(p_base.size());
+  // Each update rebuilds layer 3 from one sweep, so the returns are inserted as occupied cells
+  // without carving free space along their rays: carving only matters for a map that persists
+  // across sweeps, and it costs about 100 ms per sweep here.
+  const double range2 = params_.laser_max_range_m * params_.laser_max_range_m;
   for (const auto& p : p_base) {
-    if (!InRange(p, params_.laser_resolution_m)) continue;
-    scan.push_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+    if (!InRange(p, params_.laser_resolution_m) ||
+        (p - sensor_origin_base).squaredNorm() > range2) {
+      continue;
+    }
+    octomap::OcTreeKey key;
+    if (tree.coordToKeyChecked(p.x(), p.y(), p.z(), key)) tree.updateNode(key, true, true);
   }
-  const octomap::point3d origin(static_cast<float>(sensor_origin_base.x()),
-                                static_cast<float>(sensor_origin_base.y()),
-                                static_cast<float>(sensor_origin_base.z()));
-  tree.insertPointCloud(scan, origin, params_.laser_max_range_m, false, true);
+  tree.updateInnerOccupancy();
   tree.expand();  // every leaf at full resolution, so cells can be dropped one by one
 
   const double res = params_.laser_resolution_m;
@@ -329,7 +347,25 @@ std::vector<std::string> CollisionMap::OverlappingObjects(const Shape& shape,
 }
 
 void CollisionMap::WriteLaserOctree(const std::string& path) const {
-  if (!impl_->octree.writeBinaryConst(path)) {
+  // Open the stream here: OctoMap's path overload prints its own error line on failure. Debian's
+  // liboctomap is built with its debug messages on ("Writing N nodes ... done." on stderr), which
+  // would break our one-line error and quiet modes, so stderr is muted while it writes.
+  std::ofstream out(path, std::ios::binary);
+  bool ok = static_cast<bool>(out);
+  if (ok) {
+    std::fflush(stderr);
+    const int saved = ::dup(STDERR_FILENO);
+    const int null = ::open("/dev/null", O_WRONLY);
+    if (saved >= 0 && null >= 0) ::dup2(null, STDERR_FILENO);
+    ok = impl_->octree.writeBinaryConst(out) && out.flush();
+    std::fflush(stderr);
+    if (saved >= 0) {
+      ::dup2(saved, STDERR_FILENO);
+      ::close(saved);
+    }
+    if (null >= 0) ::close(null);
+  }
+  if (!ok) {
     throw std::runtime_error(path + ": cannot write OctoMap file");
   }
 }

@@ -85,10 +85,10 @@ class CollisionMap {
   /// Replaces layer 2 from stereo points in base_link (NaN points skipped); points that belong to
   /// a known object are dropped. Call after SetKnownObjects.
   void SetStereoPoints(const std::vector<Eigen::Vector3d>& p_base);
-  /// Replaces layer 3: integrates laser points (base_link) into an OctoMap by ray casting from
-  /// `sensor_origin_base`, then drops occupied cells that a stereo voxel covers (lies in or
-  /// touches) or whose centre lies within the margin of a known object. Call after
-  /// SetStereoPoints.
+  /// Replaces layer 3: inserts laser points (base_link) within laser_max_range_m of
+  /// `sensor_origin_base` into an OctoMap as occupied cells, then drops cells that a stereo voxel
+  /// covers (lies in or touches) or whose centre lies within the margin of a known object. Call
+  /// after SetStereoPoints. (No free-space carving: the layer is rebuilt from each sweep.)
   void SetLaserPoints(const std::vector<Eigen::Vector3d>& p_base,
                       const Eigen::Vector3d& sensor_origin_base);
 
