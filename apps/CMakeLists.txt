@@ -4,7 +4,7 @@ target_include_directories(pickplace_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pickplace_cli PUBLIC Eigen3::Eigen)
 pickplace_warnings(pickplace_cli)
 
-add_executable(pickplace main.cc process_command.cc simulate_command.cc)
+add_executable(pickplace main.cc process_command.cc segment_command.cc simulate_command.cc)
 target_link_libraries(pickplace PRIVATE pickplace_cli pickplace::pipeline pickplace::drivers
                                         pickplace::worldmodel)
 target_compile_definitions(pickplace PRIVATE PICKPLACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

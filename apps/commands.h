@@ -10,6 +10,7 @@ namespace pickplace::apps {
 int RunSimulate(const std::vector<std::string>& args);
 int RunCheckScene(const std::vector<std::string>& args);
 int RunProcess(const std::vector<std::string>& args);
+int RunSegment(const std::vector<std::string>& args);
 
 /// The shipped default scene (datasets/scenes/swap.yaml of the source tree).
 std::string DefaultScenePath();

@@ -21,6 +21,7 @@ const Command kCommands[] = {
      pickplace::apps::RunSimulate},
     {"process", "build the world model and collision map from recorded clouds",
      pickplace::apps::RunProcess},
+    {"segment", "label a cloud's points: table, objects", pickplace::apps::RunSegment},
     {"check-scene", "validate a scene file and summarise it", pickplace::apps::RunCheckScene},
 };
 

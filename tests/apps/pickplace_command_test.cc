@@ -64,7 +64,7 @@ TEST_F(PickplaceCommandTest, UsageAndHelp) {
   EXPECT_EQ(help.status, 0);
   EXPECT_NE(help.out.find("simulate"), std::string::npos);
   EXPECT_NE(help.out.find("check-scene"), std::string::npos);
-  for (const char* cmd : {"simulate", "check-scene", "process"}) {
+  for (const char* cmd : {"simulate", "check-scene", "process", "segment"}) {
     const Result r = RunPickplace(std::string(cmd) + " --help");
     EXPECT_EQ(r.status, 0) << cmd;
     EXPECT_NE(r.out.find(std::string("usage: pickplace ") + cmd), std::string::npos) << cmd;
@@ -222,6 +222,37 @@ TEST_F(PickplaceCommandTest, ProcessRejectsBadInputWithOneLine) {
   EXPECT_EQ(broken.status, 1);
   EXPECT_EQ(Lines(broken.out), 1u) << broken.out;
   EXPECT_NE(broken.out.find("broken.pcd"), std::string::npos);
+}
+
+TEST_F(PickplaceCommandTest, SegmentLabelsTheMugSceneWithOneObject) {
+  fs::create_directories(dir_);
+  const std::string in =
+      std::string(PICKPLACE_SHARED_DATASETS) + "/pcl-tutorial/table_scene_mug_stereo_textured.pcd";
+  const std::string out = (dir_ / "labels.pcd").string();
+  const Result r = RunPickplace("segment " + in + " --out " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("table and 1 object "), std::string::npos) << r.out;
+  const auto original = drivers::ReadPcd(in);
+  const auto labelled = drivers::ReadPcd(out);
+  ASSERT_EQ(labelled.labels.size(), original.cloud.size());
+  std::size_t counts[3] = {0, 0, 0};
+  for (std::size_t i = 0; i < labelled.labels.size(); ++i) {
+    ASSERT_LE(labelled.labels[i], 2u);
+    ++counts[labelled.labels[i]];
+    // Same points in the same order.
+    if (original.cloud.points[i].allFinite()) {
+      ASSERT_EQ(labelled.cloud.points[i], original.cloud.points[i]) << i;
+    }
+  }
+  EXPECT_GT(counts[1], 100000u);  // the table
+  EXPECT_GT(counts[2], 1000u);    // the mug
+}
+
+TEST_F(PickplaceCommandTest, SegmentRejectsBadInput) {
+  EXPECT_EQ(RunPickplace("segment " + (dir_ / "none.pcd").string()).status, 1);
+  const Result frame = RunPickplace("segment --frame sideways x.pcd");
+  EXPECT_EQ(frame.status, 2);
+  EXPECT_EQ(Lines(frame.out), 1u);
 }
 
 }  // namespace

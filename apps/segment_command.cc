@@ -1,0 +1,50 @@
+#include <cstdio>
+#include <iostream>
+
+#include "apps/cli.h"
+#include "apps/commands.h"
+#include "drivers/pcd/pcd_io.h"
+#include "segmentation/tabletop_segmenter.h"
+
+namespace pickplace::apps {
+
+int RunSegment(const std::vector<std::string>& args) {
+  ArgParser p("segment",
+              "Segments any cloud with x, y, z (rgb optional; organized or not) into the table\n"
+              "and the objects on it, and writes the same points in the same order with a\n"
+              "`label` field: 0 unassigned, 1 table, 2, 3, ... one per object.");
+  p.AddPositional("CLOUD", "the input PCD", true);
+  p.AddOption("out", "LABELS", "the labelled PCD to write", "labels.pcd");
+  p.AddOption("frame", "camera|base",
+              "camera: up is found from the dominant plane; base: the cloud's VIEWPOINT puts it in "
+              "base_link and up is +z",
+              "camera");
+  p.Parse(args);
+  if (p.help_requested()) {
+    std::cout << p.Help();
+    return 0;
+  }
+  const std::string frame = p.Get("frame");
+  if (frame != "camera" && frame != "base") {
+    throw UsageError("--frame: expected camera or base, got '" + frame + "'");
+  }
+  const drivers::PcdContents in = drivers::ReadPcd(p.Get("CLOUD"));
+  segmentation::SegmentationParams params;
+  if (frame == "base") {
+    params.frame = segmentation::WorkFrame::kBase;
+    params.table.up = Eigen::Vector3d::UnitZ();
+  }
+  const segmentation::SegmentationResult r = segmentation::Segment(in.cloud, params);
+  drivers::WriteLabelledPcd(in.cloud, r.labels, p.Get("out"));
+  if (r.status != segmentation::SegmentationStatus::kOk) {
+    std::printf("%s: %s; every point is labelled 0\n", p.Get("CLOUD").c_str(),
+                segmentation::SegmentationStatusName(r.status).c_str());
+    return 1;
+  }
+  std::printf("%s: table and %zu object%s (%.1f ms); wrote %s\n", p.Get("CLOUD").c_str(),
+              r.objects.size(), r.objects.size() == 1 ? "" : "s", r.timings.total_ms,
+              p.Get("out").c_str());
+  return 0;
+}
+
+}  // namespace pickplace::apps
