@@ -1,6 +1,7 @@
-# The swap scene seen with the torso raised and the head looking at the cabinet's shelf: the
-# shelf top is the largest horizontal plane in view, and must not be taken for the table (the
-# original robot did, and lost 45 s re-aiming its head each time).
+# The swap scene seen with the head raised to look at the cabinet's shelf: the shelf top is the
+# largest horizontal plane in view, and must not be taken for the table (the
+# original robot did, and lost 45 s re-aiming its head each time). The soup can stands 9 cm left of
+# where it is in swap.yaml, so that the box does not hide it from this higher viewpoint.
 #
 # World frame: the floor at z = 0, the PR2's base_footprint at the origin facing +x.
 # The cabinet follows the original world specification: 50 cm high, 33 cm deep, a shelf at
@@ -25,7 +26,7 @@ objects:
     shape: cylinder
     radius: 0.033
     height: 0.085
-    pose: {xyz: [0.86, -0.17, 0.7925]}
+    pose: {xyz: [0.86, -0.08, 0.7925]}
     colour: [190, 35, 30]
     movable: true
   - id: thing1
@@ -59,7 +60,7 @@ objects:
 regions:
   - name: loc_back
     kind: goal
-    pose: {xyz: [0.86, -0.17, 0.795]}
+    pose: {xyz: [0.86, -0.08, 0.795]}
     size: [0.08, 0.09, 0.09]
   - name: loc_front
     kind: goal
@@ -75,8 +76,8 @@ regions:
     size: [0.10, 0.10, 0.09]
 robot:
   base: {xyz: [0, 0, 0], rpy: [0, 0, 0]}
-  torso: 0.15
-  head: {pan: -0.2, tilt: 0.6}
+  torso: 0.05
+  head: {pan: -0.2, tilt: 0.45}
   right_arm: [-0.023, 1.1072, -1.5566, -2.124, -1.4175, -1.8417, 0.21436]
   left_arm: [0.06, 1.25, 1.79, -1.68, -1.73, -0.1, -0.09]
   right_gripper: 0.0

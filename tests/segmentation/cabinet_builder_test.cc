@@ -1,0 +1,104 @@
+#include "segmentation/cabinet_builder.h"
+
+#include <gtest/gtest.h>
+
+namespace pickplace::segmentation {
+namespace {
+
+using worldmodel::OrientedBox;
+
+// A table top at z = 0.7 whose front edge runs along x = 0.6 from y = -0.9 to y = 0.3.
+worldmodel::TableModel Table() {
+  worldmodel::TableModel t;
+  t.height_m = 0.7;
+  t.front_edge = {Eigen::Vector3d(0.6, -0.9, 0.7), Eigen::Vector3d(0.6, 0.3, 0.7)};
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = Eigen::Vector3d(1.0, -0.3, 0.685);
+  t.top = OrientedBox(X, Eigen::Vector3d(0.4, 0.6, 0.015));
+  return t;
+}
+
+// Points on a rectangle x in [x0, x1], z in [z0, z1] at fixed y (a wall's face), 1 cm apart.
+void WallFace(double y, double x0, double x1, double z0, double z1,
+              std::vector<Eigen::Vector3d>* p) {
+  for (double x = x0; x <= x1; x += 0.01) {
+    for (double z = z0; z <= z1; z += 0.01) p->emplace_back(x, y, z);
+  }
+}
+void Horizontal(double z, double y0, double y1, std::vector<Eigen::Vector3d>* p) {
+  for (double x = 0.61; x <= 0.92; x += 0.01) {
+    for (double y = y0; y <= y1; y += 0.01) p->emplace_back(x, y, z);
+  }
+}
+
+const worldmodel::CabinetPart& PartById(const worldmodel::CabinetModel& c, const std::string& id) {
+  for (const auto& p : c.parts) {
+    if (p.id == id) return p;
+  }
+  throw std::runtime_error("no part " + id);
+}
+
+TEST(CabinetBuilderTest, WallsShelfAndTopFollowThePointsThatSeeThem) {
+  // True cabinet: right wall inner face y = -0.39, left wall inner face y = 0.13 (not where the
+  // specification's 10 cm inset would put it: 0.3 - 0.1 - 0.03 = 0.17), shelf top at 0.97,
+  // top at 1.2 (0.27 and 0.5 above the table).
+  std::vector<Eigen::Vector3d> pts;
+  WallFace(-0.39, 0.62, 0.92, 0.72, 0.93, &pts);
+  WallFace(0.13, 0.62, 0.92, 0.72, 0.93, &pts);
+  Horizontal(0.97, -0.38, 0.12, &pts);
+  Horizontal(1.2, -0.38, 0.12, &pts);
+  const auto cab = BuildCabinet(Table(), pts);
+  ASSERT_TRUE(cab.has_value());
+  ASSERT_EQ(cab->parts.size(), 4u);
+  for (const auto& p : cab->parts) EXPECT_TRUE(p.measured) << p.id;
+  EXPECT_NEAR(PartById(*cab, "cabinet_right").box.Support(Eigen::Vector3d::UnitY()).y(), -0.39,
+              0.003);
+  EXPECT_NEAR(PartById(*cab, "cabinet_left").box.Support(-Eigen::Vector3d::UnitY()).y(), 0.13,
+              0.003);
+  EXPECT_NEAR(PartById(*cab, "cabinet_shelf0").box.Support(Eigen::Vector3d::UnitZ()).z(), 0.97,
+              0.003);
+  EXPECT_NEAR(PartById(*cab, "cabinet_top").box.Support(Eigen::Vector3d::UnitZ()).z(), 1.2, 0.003);
+  // Front flush with the table's front edge, 33 cm deep, walls 3 cm thick.
+  EXPECT_NEAR(PartById(*cab, "cabinet_left").box.Support(-Eigen::Vector3d::UnitX()).x(), 0.6, 1e-9);
+  EXPECT_NEAR(PartById(*cab, "cabinet_left").box.size().x(), 0.33, 1e-9);
+  EXPECT_NEAR(PartById(*cab, "cabinet_left").box.size().y(), 0.03, 1e-9);
+  EXPECT_NEAR(cab->outer_size.y(), 0.13 + 0.03 - (-0.39 - 0.03), 0.006);
+}
+
+TEST(CabinetBuilderTest, UnseenPartsFollowTheWorldSpecificationAndSaySo) {
+  // Only an object is seen: the right wall hugs its right side, the left wall stands 10 cm right
+  // of the table's left edge, the shelf and top at 27 and 50 cm.
+  std::vector<Eigen::Vector3d> pts;
+  for (double x = 0.7; x <= 0.75; x += 0.005) {
+    for (double z = 0.71; z <= 0.77; z += 0.005) pts.emplace_back(x, -0.2, z);
+  }
+  const auto cab = BuildCabinet(Table(), pts);
+  ASSERT_TRUE(cab.has_value());
+  EXPECT_NEAR(PartById(*cab, "cabinet_right").box.Support(Eigen::Vector3d::UnitY()).y(), -0.2,
+              0.003);
+  const auto& left = PartById(*cab, "cabinet_left");
+  EXPECT_FALSE(left.measured);
+  EXPECT_NEAR(left.box.Support(Eigen::Vector3d::UnitY()).y(), 0.3 - 0.1, 1e-9);
+  EXPECT_FALSE(PartById(*cab, "cabinet_top").measured);
+  EXPECT_NEAR(PartById(*cab, "cabinet_top").box.Support(Eigen::Vector3d::UnitZ()).z(), 1.2, 1e-9);
+  EXPECT_NEAR(PartById(*cab, "cabinet_shelf0").box.Support(Eigen::Vector3d::UnitZ()).z(), 0.97,
+              1e-9);
+}
+
+TEST(CabinetBuilderTest, NothingAboveTheTableGivesNoCabinet) {
+  std::vector<Eigen::Vector3d> pts;
+  Horizontal(0.7, -0.5, 0.2, &pts);  // the table itself
+  EXPECT_FALSE(BuildCabinet(Table(), pts).has_value());
+}
+
+TEST(CabinetBuilderTest, InvalidSpecificationsThrow) {
+  CabinetSpecParams p;
+  p.shelf_heights_m = {0.6};  // above the 50 cm cabinet
+  EXPECT_THROW(BuildCabinet(Table(), {}, p), std::invalid_argument);
+  CabinetSpecParams q;
+  q.depth_m = -0.1;
+  EXPECT_THROW(q.Validate(), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace pickplace::segmentation

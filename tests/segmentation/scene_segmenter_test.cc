@@ -1,0 +1,86 @@
+#include "segmentation/scene_segmenter.h"
+
+#include <gtest/gtest.h>
+
+#include "drivers/sim/simulated_pr2.h"
+#include "worldmodel/scene_yaml.h"
+
+namespace pickplace::segmentation {
+namespace {
+
+pipeline::SensorFrame SwapFrame(std::uint64_t seed) {
+  drivers::sim::SimulatedPr2 robot(
+      worldmodel::LoadScene(std::string(PICKPLACE_DATASETS_DIR) + "/scenes/swap.yaml"),
+      drivers::sim::SensorSimParams{}, seed);
+  return robot.Sense();
+}
+
+TEST(SceneSegmenterTest, FindsTableCabinetAndTheTwoObjectsWithLabels) {
+  const auto frame = SwapFrame(1);
+  const SceneSegmentation s = SegmentScene(frame.stereo, &*frame.laser);
+  ASSERT_EQ(s.status, SegmentationStatus::kOk);
+  ASSERT_TRUE(s.table.has_value());
+  EXPECT_NEAR(s.table->height_m, 0.699, 0.005);
+  ASSERT_TRUE(s.cabinet.has_value());
+  ASSERT_EQ(s.objects.size(), 2u);
+  // Numbered back to front: the can (behind) is thing0.
+  EXPECT_EQ(s.objects[0].id, "thing0");
+  EXPECT_TRUE(s.objects[0].cylinder.has_value());
+  EXPECT_EQ(s.objects[1].id, "thing1");
+  EXPECT_FALSE(s.objects[1].cylinder.has_value());
+  ASSERT_EQ(s.stereo_labels.size(), frame.stereo.size());
+  std::size_t counts[4] = {0, 0, 0, 0};
+  for (auto l : s.stereo_labels) {
+    ASSERT_LE(l, 3u);
+    ++counts[l];
+  }
+  EXPECT_GT(counts[kTableLabel], 10000u);
+  EXPECT_GT(counts[kFirstObjectLabel], 300u);
+  EXPECT_GT(counts[kFirstObjectLabel + 1], 1000u);
+  // Every labelled object point lies in (or next to) its object's box.
+  for (std::size_t i = 0; i < s.stereo_labels.size(); ++i) {
+    if (s.stereo_labels[i] < kFirstObjectLabel) continue;
+    const auto& o = s.objects[s.stereo_labels[i] - kFirstObjectLabel];
+    EXPECT_TRUE(o.box.Contains(frame.stereo.PointInBase(i), 0.01)) << i;
+  }
+}
+
+TEST(SceneSegmenterTest, PreviousIdsAreKeptAndFreedIdsNotReused) {
+  const auto frame = SwapFrame(2);
+  std::vector<worldmodel::ObjectModel> previous(1);
+  previous[0].id = "thing7";  // the box, as an earlier update named it
+  previous[0].box = worldmodel::OrientedBox(
+      Eigen::Isometry3d(Eigen::Translation3d(0.74, -0.17, 0.737)), {0.025, 0.035, 0.0375});
+  worldmodel::ObjectModel gone;
+  gone.id = "thing0";  // an object no longer in view: its id must not be reused
+  gone.box = worldmodel::OrientedBox(Eigen::Isometry3d(Eigen::Translation3d(0.7, 0.5, 0.74)),
+                                     {0.02, 0.02, 0.03});
+  previous.push_back(gone);
+  const SceneSegmentation s = SegmentScene(frame.stereo, &*frame.laser, {}, previous);
+  ASSERT_EQ(s.objects.size(), 2u);
+  EXPECT_EQ(s.objects[1].id, "thing7");
+  EXPECT_EQ(s.objects[0].id, "thing1");
+}
+
+TEST(SceneSegmenterTest, NoPointsAndNoTableAreStatusesWithNotes) {
+  worldmodel::PointCloud empty;
+  const SceneSegmentation s = SegmentScene(empty, nullptr);
+  EXPECT_EQ(s.status, SegmentationStatus::kNoValidPoints);
+  EXPECT_FALSE(s.notes.empty());
+  // A ceiling 1 m above the sensor (identity sensor pose): horizontal and at table height, but
+  // seen from below, so no table top.
+  worldmodel::PointCloud ceiling;
+  ceiling.width = 50;
+  ceiling.height = 50;
+  for (int v = 0; v < 50; ++v) {
+    for (int u = 0; u < 50; ++u)
+      ceiling.points.emplace_back(0.01f * (u - 25), 0.01f * (v - 25), 1.0f);
+  }
+  const SceneSegmentation w = SegmentScene(ceiling, nullptr);
+  EXPECT_EQ(w.status, SegmentationStatus::kNoTable);
+  ASSERT_FALSE(w.notes.empty());
+  EXPECT_NE(w.notes[0].find("no table"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace pickplace::segmentation
