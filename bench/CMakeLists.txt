@@ -12,3 +12,17 @@ add_executable(sensor_bench sensor_bench.cc)
 target_link_libraries(sensor_bench PRIVATE pickplace::drivers benchmark::benchmark)
 target_compile_definitions(sensor_bench PRIVATE PICKPLACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 pickplace_warnings(sensor_bench)
+
+# segmentation_bench: the camera-frame tabletop segmentation on the labelled mOSD clouds against the
+# classic ROS tabletop pipeline built from PCL; a plain program that prints the accuracy table.
+find_package(PCL 1.12 REQUIRED
+  COMPONENTS common io features filters kdtree sample_consensus search segmentation surface)
+get_filename_component(PICKPLACE_BENCH_SHARED_DATASETS ${PROJECT_SOURCE_DIR}/../shared/datasets
+                       ABSOLUTE)
+add_executable(segmentation_bench segmentation_bench.cc)
+target_include_directories(segmentation_bench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(segmentation_bench
+  PRIVATE pickplace::segmentation pickplace::drivers ${PCL_LIBRARIES})
+target_compile_definitions(segmentation_bench
+  PRIVATE PICKPLACE_SHARED_DATASETS="${PICKPLACE_BENCH_SHARED_DATASETS}")
+pickplace_warnings(segmentation_bench)

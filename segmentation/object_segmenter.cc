@@ -3,13 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <tuple>
-#include <cstdio>
-#include <cstdlib>
 #include <unordered_map>
 
 #include <Eigen/Dense>
@@ -25,6 +22,30 @@ constexpr double kDeg = M_PI / 180.0;
 std::uint64_t PairKey(std::uint32_t a, std::uint32_t b) {
   if (a > b) std::swap(a, b);
   return (static_cast<std::uint64_t>(a) << 32) | b;
+}
+
+// Counts per unordered pair (PairKey), sorted by key: a compact, deterministic multiset.
+using PairCounts = std::vector<std::pair<std::uint64_t, std::uint32_t>>;
+
+// Sorts by key and adds up the counts of equal keys.
+PairCounts MergePairs(PairCounts pairs) {
+  std::sort(pairs.begin(), pairs.end());
+  PairCounts out;
+  for (const auto& [key, count] : pairs) {
+    if (!out.empty() && out.back().first == key) {
+      out.back().second += count;
+    } else {
+      out.emplace_back(key, count);
+    }
+  }
+  return out;
+}
+
+bool Contains(const PairCounts& pairs, std::uint64_t key) {
+  const auto it = std::lower_bound(pairs.begin(), pairs.end(), key,
+                                   [](const std::pair<std::uint64_t, std::uint32_t>& p,
+                                      std::uint64_t k) { return p.first < k; });
+  return it != pairs.end() && it->first == key;
 }
 
 // A piece: a small patch of one smooth surface.
@@ -53,8 +74,8 @@ bool Joinable(const Piece& a, const Piece& b, const ObjectSegmenterParams& param
   const bool convex = (a.normal - b.normal).dot(d) > 0.0;
   // Concave but smooth: flat enough, or curving gently (the inside of a bowl) rather than
   // creasing (a box on a box): the radius of curvature len / beta is large.
-  const bool smooth = beta < params.concavity_tolerance_rad ||
-                      len >= params.min_concave_radius_m * beta;
+  const bool smooth =
+      beta < params.concavity_tolerance_rad || len >= params.min_concave_radius_m * beta;
   if (!convex && !smooth) return false;
   if (params.sanity_criterion) {
     const Eigen::Vector3d s = a.normal.cross(b.normal);
@@ -134,6 +155,7 @@ struct SegmentInfo {
   double rms = 0.0;
   std::uint32_t points = 0;
   std::optional<Circle2d> outline;  // circle through its outline on the table plane
+  Eigen::AlignedBox3d bounds;
   double curvature = 0.0;  // per metre: > 0 convex, < 0 concave (seen from the sensor)
 };
 
@@ -152,7 +174,7 @@ class SegmentJoiner {
         count_(segments) {}
 
   // Returns the numbers of joins across occluders and of container joins.
-  std::pair<std::size_t, std::size_t> Run(const std::map<std::uint64_t, std::uint32_t>& adjacency) {
+  std::pair<std::size_t, std::size_t> Run(const PairCounts& adjacency) {
     info_.assign(count_, SegmentInfo{});
     for (std::size_t i = 0; i < s_.size(); ++i) {
       const std::int32_t g = segment_of_sample_[i];
@@ -167,16 +189,42 @@ class SegmentJoiner {
             info_[b].points < static_cast<std::uint32_t>(params_.min_segment_points)) {
           continue;
         }
-        if (adjacency.count(PairKey(a, b)) || joined.Find(a) == joined.Find(b)) continue;
+        if (joined.Find(a) == joined.Find(b)) continue;
         if (params_.join_containers && ContainerParts(info_[a], info_[b])) {
           joined.Unite(a, b);
           ++container_joins;
-        } else if (params_.merge_occluded && s_.organized &&
+        } else if (params_.merge_occluded && s_.organized && !Contains(adjacency, PairKey(a, b)) &&
                    Occluded(info_[a], info_[b], static_cast<std::int32_t>(a),
                             static_cast<std::int32_t>(b))) {
           joined.Unite(a, b);
           ++occlusion_joins;
         }
+      }
+    }
+    // Appendages: a small segment next to a much larger object (a handle, a knob, the bottom
+    // inside a pot) is part of it.
+    std::vector<std::uint64_t> group_points(count_, 0);
+    for (std::uint32_t g = 0; g < count_; ++g) group_points[joined.Find(g)] += info_[g].points;
+    for (std::uint32_t a = 0; a < count_; ++a) {
+      const std::uint32_t ga = joined.Find(a);
+      if (group_points[ga] > static_cast<std::uint64_t>(params_.appendage_max_points)) continue;
+      double best = params_.appendage_max_gap_m;
+      std::int64_t target = -1;
+      for (std::uint32_t b = 0; b < count_; ++b) {
+        const std::uint32_t gb = joined.Find(b);
+        if (gb == ga) continue;
+        if (group_points[ga] > params_.appendage_max_fraction * group_points[gb]) continue;
+        const double d = Distance(info_[a], info_[b], best);
+        if (d <= best) {
+          best = d;
+          target = gb;
+        }
+      }
+      if (target >= 0) {
+        const std::uint64_t total = group_points[ga] + group_points[target];
+        const std::uint32_t root = joined.Unite(ga, static_cast<std::uint32_t>(target));
+        group_points[root] = total;
+        ++appendage_joins_;
       }
     }
     for (auto& g : segment_of_sample_) {
@@ -199,6 +247,7 @@ class SegmentJoiner {
       total += w;
       info.points += s_.point_count[i];
       uv.push_back(table_.Project(s_.position[i].cast<double>()));
+      info.bounds.extend(s_.position[i].cast<double>());
       if (s_.normal[i].allFinite()) {
         info.normal += s_.normal[i].cast<double>();
         mean_p += s_.position[i].cast<double>();
@@ -235,6 +284,24 @@ class SegmentJoiner {
       info.fit_points.push_back(s_.position[info.samples[k]].cast<double>());
     }
     info.rms = QuadricRms(info.fit_points);
+  }
+
+  // Smallest distance between the samples of two segments, or something larger than `limit`
+  // when they are farther apart than that.
+  double Distance(const SegmentInfo& a, const SegmentInfo& b, double limit) const {
+    if (a.bounds.exteriorDistance(b.bounds) > limit) return std::numeric_limits<double>::infinity();
+    Eigen::AlignedBox3d near_b = b.bounds;
+    near_b.extend(b.bounds.min() - Eigen::Vector3d::Constant(limit));
+    near_b.extend(b.bounds.max() + Eigen::Vector3d::Constant(limit));
+    double best2 = std::numeric_limits<double>::infinity();
+    for (std::uint32_t i : a.samples) {
+      const Eigen::Vector3d p = s_.position[i].cast<double>();
+      if (!near_b.contains(p)) continue;
+      for (std::uint32_t j : b.samples) {
+        best2 = std::min(best2, (s_.position[j].cast<double>() - p).squaredNorm());
+      }
+    }
+    return std::sqrt(best2);
   }
 
   // The inside of a container is concave, and its outline on the table is an arc of the same
@@ -325,6 +392,9 @@ class SegmentJoiner {
   std::vector<std::int32_t>& segment_of_sample_;
   std::size_t count_;
   std::vector<SegmentInfo> info_;
+
+ public:
+  std::size_t appendage_joins_ = 0;
 };
 
 }  // namespace
@@ -367,6 +437,7 @@ ObjectSamples SegmentObjectsInSamples(const SurfaceSamples& s, const TableSample
 
   // 1. Samples in the prism above the table.
   const double cos_band = std::cos(params.band_min_tilt_rad);
+  const double cos_flat = std::cos(table_params.max_normal_angle_rad);
   std::vector<std::uint8_t> candidate(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     if (!s.valid[i] || table.is_table[i]) continue;
@@ -376,8 +447,11 @@ ObjectSamples SegmentObjectsInSamples(const SurfaceSamples& s, const TableSample
     const double tolerance = table_params.InlierDistance(s.range[i], noise);
     if (h < -tolerance) continue;
     if (h <= tolerance) {
+      // In the table's band: the steep sides of objects, and flat patches that are not part of
+      // the table (the bottom inside a pot); not the tilted normals where sides meet the table.
       if (!s.normal[i].allFinite()) continue;
-      if (std::abs(s.normal[i].cast<double>().dot(plane.normal)) > cos_band) continue;
+      const double c = std::abs(s.normal[i].cast<double>().dot(plane.normal));
+      if (c > cos_band && c < cos_flat) continue;
     }
     if (!InConvexPolygon(table.hull_uv, table.Project(p), params.hull_margin_m)) continue;
     candidate[i] = 1;
@@ -389,8 +463,8 @@ ObjectSamples SegmentObjectsInSamples(const SurfaceSamples& s, const TableSample
     const int cells_per_row = (s.grid_width + params.cell_size - 1) / params.cell_size;
     for (std::size_t i = 0; i < n; ++i) {
       const int r = static_cast<int>(i) / s.grid_width, c = static_cast<int>(i) % s.grid_width;
-      cell[i] = static_cast<std::uint32_t>((r / params.cell_size) * cells_per_row +
-                                           c / params.cell_size);
+      cell[i] =
+          static_cast<std::uint32_t>((r / params.cell_size) * cells_per_row + c / params.cell_size);
     }
   } else {
     std::unordered_map<std::uint64_t, std::uint32_t> cell_id;
@@ -445,12 +519,14 @@ ObjectSamples SegmentObjectsInSamples(const SurfaceSamples& s, const TableSample
   out.pieces = pieces.size();
 
   // 3. Piece adjacency, weighted by the length of the common boundary.
-  std::map<std::uint64_t, std::uint32_t> piece_adjacency;
+  PairCounts piece_pairs;
   for (const auto& e : s.edges) {
     const std::int32_t a = piece_of_sample[e[0]], b = piece_of_sample[e[1]];
     if (a < 0 || b < 0 || a == b) continue;
-    ++piece_adjacency[PairKey(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b))];
+    piece_pairs.emplace_back(PairKey(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b)),
+                             1);
   }
+  const PairCounts piece_adjacency = MergePairs(std::move(piece_pairs));
 
   // 4. LCCP: join pieces over convex (or flat) connections. Pieces of one or two samples have no
   // reliable centroid or normal and follow their best-connected neighbour instead.
@@ -491,12 +567,13 @@ ObjectSamples SegmentObjectsInSamples(const SurfaceSamples& s, const TableSample
   };
   for (int round = 0; round < 3; ++round) {
     const std::vector<std::uint32_t> points = segment_points();
-    std::map<std::uint64_t, std::uint32_t> boundary;
+    PairCounts segment_pairs;
     for (const auto& [key, count] : piece_adjacency) {
       const std::uint32_t a = segments.Find(static_cast<std::uint32_t>(key >> 32));
       const std::uint32_t b = segments.Find(static_cast<std::uint32_t>(key & 0xffffffffu));
-      if (a != b) boundary[PairKey(a, b)] += count;
+      if (a != b) segment_pairs.emplace_back(PairKey(a, b), count);
     }
+    const PairCounts boundary = MergePairs(std::move(segment_pairs));
     std::vector<std::uint32_t> target(pieces.size(), 0), target_boundary(pieces.size(), 0);
     for (const auto& [key, count] : boundary) {
       const auto a = static_cast<std::uint32_t>(key >> 32);
@@ -540,28 +617,39 @@ ObjectSamples SegmentObjectsInSamples(const SurfaceSamples& s, const TableSample
   }
 
   // 6. Segments of one object that no convex connection joins.
-  if ((params.merge_occluded || params.join_containers) && segment_count > 1) {
-    std::map<std::uint64_t, std::uint32_t> segment_adjacency;
+  if (segment_count > 1) {
+    PairCounts segment_pairs;
     for (const auto& [key, count] : piece_adjacency) {
       const std::int32_t a = segment_of_piece[key >> 32];
       const std::int32_t b = segment_of_piece[key & 0xffffffffu];
       if (a != b) {
-        segment_adjacency[PairKey(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b))] +=
-            count;
+        segment_pairs.emplace_back(
+            PairKey(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b)), count);
       }
     }
+    const PairCounts segment_adjacency = MergePairs(std::move(segment_pairs));
     SegmentJoiner joiner(s, table, params, segment_of_sample, segment_count);
     std::tie(out.occlusion_joins, out.container_joins) = joiner.Run(segment_adjacency);
+    out.appendage_joins = joiner.appendage_joins_;
   }
 
-  // 7. Objects: segments with enough points, by decreasing size.
+  // 7. Objects: segments with enough points that rise above the table (not a patch of table
+  // seen through a handle), by decreasing size.
   std::vector<std::uint64_t> points(n, 0);
+  std::vector<std::uint32_t> samples_in(n, 0), samples_above(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
-    if (segment_of_sample[i] >= 0) points[segment_of_sample[i]] += s.point_count[i];
+    const std::int32_t g = segment_of_sample[i];
+    if (g < 0) continue;
+    points[g] += s.point_count[i];
+    ++samples_in[g];
+    if (plane.SignedDistance(s.position[i].cast<double>()) > params.min_object_height_m) {
+      ++samples_above[g];
+    }
   }
   std::vector<std::int32_t> order;
   for (std::size_t g = 0; g < n; ++g) {
-    if (points[g] > 0 && points[g] >= static_cast<std::uint64_t>(params.min_object_points)) {
+    if (points[g] > 0 && points[g] >= static_cast<std::uint64_t>(params.min_object_points) &&
+        samples_above[g] >= std::max(3.0, 0.02 * samples_in[g])) {
       order.push_back(static_cast<std::int32_t>(g));
     }
   }
@@ -572,7 +660,8 @@ ObjectSamples SegmentObjectsInSamples(const SurfaceSamples& s, const TableSample
     object_of_segment[order[k]] = static_cast<std::int32_t>(k);
   }
   for (std::size_t i = 0; i < n; ++i) {
-    if (segment_of_sample[i] >= 0) out.object_of_sample[i] = object_of_segment[segment_of_sample[i]];
+    if (segment_of_sample[i] >= 0)
+      out.object_of_sample[i] = object_of_segment[segment_of_sample[i]];
   }
   out.count = order.size();
   return out;

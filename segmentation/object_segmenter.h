@@ -22,7 +22,7 @@ struct ObjectSegmenterParams {
   /// Pieces ("supervoxels"): cells of cell_size x cell_size samples (organized clouds) or cubes of
   /// cell_size_m (unorganized), split where neighbouring normals differ by more than
   /// piece_max_normal_angle_rad.
-  int cell_size = 6;
+  int cell_size = 4;
   double cell_size_m = 0.03;
   double piece_max_normal_angle_rad = 0.35;
 
@@ -33,24 +33,26 @@ struct ObjectSegmenterParams {
   /// Concave connections also join when they curve gently: the angle between the normals is
   /// at most the distance between the pieces over this radius (the inside of a bowl, unlike the
   /// crease between stacked boxes).
-  double min_concave_radius_m = 0.05;
+  double min_concave_radius_m = 0.03;
   bool sanity_criterion = true;
 
   /// Segments of fewer input points join their neighbour with the longest common boundary.
   int min_segment_points = 150;
-  /// Objects of fewer input points are dropped (their points stay unassigned).
+  /// Objects of fewer input points, or whose top (2 % of their samples) is not more than
+  /// min_object_height_m above the table, are dropped (their points stay unassigned).
   int min_object_points = 300;
+  double min_object_height_m = 0.015;
 
   /// Organized clouds: join segments that an occluder cuts apart: similar colours, one smooth
   /// surface through both (a quadric fits their union nearly as well as each alone), and
   /// something in front of that surface all along the gap between them.
   bool merge_occluded = true;
-  double min_colour_similarity = 0.5;   ///< histogram intersection, 0..1
-  double max_union_rms_ratio = 1.5;     ///< union fit RMS / separate fits' RMS
-  double union_rms_slack_m = 0.001;     ///< added to the allowed RMS
+  double min_colour_similarity = 0.1;  ///< histogram intersection, 0..1
+  double max_union_rms_ratio = 1.5;    ///< union fit RMS / separate fits' RMS
+  double union_rms_slack_m = 0.001;    ///< added to the allowed RMS
   double max_union_normal_angle_rad = 0.6;
-  double occluder_margin_m = 0.02;      ///< how far in front an occluder must be
-  double max_gap_fraction = 0.4;        ///< of the image diagonal
+  double occluder_margin_m = 0.02;  ///< how far in front an occluder must be
+  double max_gap_fraction = 0.4;    ///< of the image diagonal
 
   /// Join the inside of a container (a concave segment, radius of curvature below
   /// container_max_radius_m) to its outside, which a rim too thin to see separates from it: the
@@ -59,6 +61,13 @@ struct ObjectSegmenterParams {
   bool join_containers = true;
   double container_max_radius_m = 0.25;
   double max_container_offset = 0.35;
+
+  /// Appendages: an object of at most appendage_max_points input points and at most
+  /// appendage_max_fraction of another object's size, within appendage_max_gap_m of it, is part
+  /// of it (a handle, a knob, the bottom inside a pot seen apart from the walls). 0 disables.
+  int appendage_max_points = 2000;
+  double appendage_max_fraction = 0.25;
+  double appendage_max_gap_m = 0.015;
 
   /// Throws std::invalid_argument when a value is out of range.
   void Validate() const;
@@ -74,13 +83,13 @@ struct ObjectSamples {
   std::size_t convex_segments = 0;
   std::size_t occlusion_joins = 0;
   std::size_t container_joins = 0;
+  std::size_t appendage_joins = 0;
 };
 
 /// Segments the objects on a table among samples (sensor frame). Throws std::invalid_argument on
 /// invalid params or a table that does not belong to these samples.
 ObjectSamples SegmentObjectsInSamples(const SurfaceSamples& samples, const TableSamples& table,
                                       const TableFinderParams& table_params,
-                                      const ObjectSegmenterParams& params,
-                                      const NoiseModel& noise);
+                                      const ObjectSegmenterParams& params, const NoiseModel& noise);
 
 }  // namespace pickplace::segmentation

@@ -21,11 +21,14 @@ struct ShapeParams {
   int min_side_points = 20;
   /// Round when a circle fits the side points with an RMS of at most max_circle_rms_m plus
   /// max_circle_rms_fraction of its radius, and at most circle_to_box_rms times the RMS of the
-  /// side points to the footprint rectangle.
+  /// side points to the smallest rectangle around them (where a box's faces lie).
   double max_circle_rms_m = 0.002;
   double max_circle_rms_fraction = 0.05;
   double circle_to_box_rms = 0.6;
   double max_radius_m = 0.3;
+  /// ...and when the circle is centred in the footprint rectangle, its diameter at most this
+  /// times the rectangle's longer side.
+  double max_diameter_to_footprint = 1.25;
 
   /// Throws std::invalid_argument when a value is out of range.
   void Validate() const;
@@ -39,7 +42,7 @@ struct ObjectShape {
   /// A vertical cylinder standing on the table, when the object is round.
   std::optional<worldmodel::Cylinder> cylinder;
   double circle_rms_m = -1.0;     ///< side points to the fitted circle (-1: no fit)
-  double rectangle_rms_m = -1.0;  ///< side points to the footprint rectangle (-1: no fit)
+  double rectangle_rms_m = -1.0;  ///< side points to their smallest rectangle (-1: no fit)
 
   /// The cylinder when the object is round, else the box.
   worldmodel::Shape shape() const {

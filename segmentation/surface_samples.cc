@@ -7,9 +7,9 @@
 #include <string>
 #include <unordered_map>
 
-#include <Eigen/Eigenvalues>
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>
+#include <Eigen/Eigenvalues>
 
 namespace pickplace::segmentation {
 namespace {
@@ -37,8 +37,7 @@ void CheckParams(const SamplingParams& p) {
   }
   if (!(std::isfinite(p.noise.sigma_at_1m_m) && p.noise.sigma_at_1m_m >= 0.0) ||
       !positive(p.noise.max_jump_spacings)) {
-    throw std::invalid_argument(
-        "NoiseModel: sigma_at_1m_m must be >= 0 and max_jump_spacings > 0");
+    throw std::invalid_argument("NoiseModel: sigma_at_1m_m must be >= 0 and max_jump_spacings > 0");
   }
 }
 
@@ -68,20 +67,24 @@ void OrientTowardsSensor(Eigen::Vector3f& n, const Eigen::Vector3f& p) {
   if (n.dot(p) > 0.0f) n = -n;
 }
 
-// Integral image of a per-sample quantity, (W + 1) x (H + 1), zero first row and column.
+// Integral image of positions and counts, (W + 1) x (H + 1), zero first row and column; the
+// four sums of a cell are stored together for locality.
 class Integral {
  public:
-  Integral(int w, int h) : w_(w), data_(static_cast<std::size_t>(w + 1) * (h + 1), 0.0) {}
-  double& At(int r, int c) { return data_[static_cast<std::size_t>(r) * (w_ + 1) + c]; }
-  double At(int r, int c) const { return data_[static_cast<std::size_t>(r) * (w_ + 1) + c]; }
-  // Sum over rows [r0, r1], columns [c0, c1] (inclusive).
-  double Sum(int r0, int r1, int c0, int c1) const {
+  Integral(int w, int h)
+      : w_(w), data_(static_cast<std::size_t>(w + 1) * (h + 1), Eigen::Vector4d::Zero()) {}
+  Eigen::Vector4d& At(int r, int c) { return data_[static_cast<std::size_t>(r) * (w_ + 1) + c]; }
+  const Eigen::Vector4d& At(int r, int c) const {
+    return data_[static_cast<std::size_t>(r) * (w_ + 1) + c];
+  }
+  // Sum over rows [r0, r1], columns [c0, c1] (inclusive): x, y, z, count.
+  Eigen::Vector4d Sum(int r0, int r1, int c0, int c1) const {
     return At(r1 + 1, c1 + 1) - At(r0, c1 + 1) - At(r1 + 1, c0) + At(r0, c0);
   }
 
  private:
   int w_;
-  std::vector<double> data_;
+  std::vector<Eigen::Vector4d> data_;
 };
 
 void SampleOrganized(const PointCloud& cloud, const SamplingParams& params, SurfaceSamples& s) {
@@ -102,58 +105,75 @@ void SampleOrganized(const PointCloud& cloud, const SamplingParams& params, Surf
   s.point_count.assign(n, 0);
   s.sample_of_point.assign(cloud.size(), -1);
 
-  // Pass 1: nearest range per block. Pass 2: average the points near it, so that a block
-  // straddling a depth edge takes the front surface instead of a point floating in between.
-  std::vector<float> point_range(cloud.size(), kNan);
-  std::vector<float> min_range(n, std::numeric_limits<float>::infinity());
-  for (std::uint32_t r = 0; r < cloud.height; ++r) {
-    for (std::uint32_t c = 0; c < cloud.width; ++c) {
-      const std::size_t i = static_cast<std::size_t>(r) * cloud.width + c;
-      const Eigen::Vector3f& p = cloud.points[i];
-      if (!p.allFinite()) continue;
-      const float range = p.norm();
-      if (!(range > 0.0f)) continue;
-      point_range[i] = range;
-      const std::size_t k = static_cast<std::size_t>(r / s_) * W + c / s_;
-      s.sample_of_point[i] = static_cast<std::int32_t>(k);
-      min_range[k] = std::min(min_range[k], range);
-    }
-  }
-  std::vector<Eigen::Vector3d> sum(n, Eigen::Vector3d::Zero());
-  std::vector<Eigen::Vector3d> colour_sum(n, Eigen::Vector3d::Zero());
+  // Each block becomes the mean of its points near the nearest one, so that a block straddling a
+  // depth edge takes the front surface instead of a point floating in between. Squared ranges
+  // keep it to one square root per block.
   const bool colours = cloud.has_colours();
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const std::int32_t k = s.sample_of_point[i];
-    if (k < 0) continue;
-    const double tolerance = s.MaxJump(min_range[k], params.noise);
-    if (point_range[i] > min_range[k] + tolerance) continue;
-    sum[k] += cloud.points[i].cast<double>();
-    if (colours) {
-      const Rgb& col = cloud.colours[i];
-      colour_sum[k] += Eigen::Vector3d(col.r, col.g, col.b);
-    }
-    ++s.point_count[k];
-  }
-  for (std::size_t k = 0; k < n; ++k) {
-    if (s.point_count[k] == 0) continue;
-    const double inv = 1.0 / s.point_count[k];
-    s.valid[k] = 1;
-    s.position[k] = (sum[k] * inv).cast<float>();
-    s.range[k] = s.position[k].norm();
-    if (colours) {
-      const Eigen::Vector3d c = colour_sum[k] * inv;
-      s.colour[k] = Rgb{static_cast<std::uint8_t>(std::lround(c.x())),
-                        static_cast<std::uint8_t>(std::lround(c.y())),
-                        static_cast<std::uint8_t>(std::lround(c.z()))};
+  const int cw = static_cast<int>(cloud.width), ch = static_cast<int>(cloud.height);
+  for (int br = 0; br < H; ++br) {
+    const int r0 = br * s_, r1 = std::min(ch, (br + 1) * s_);
+    for (int bc = 0; bc < W; ++bc) {
+      const std::size_t k = static_cast<std::size_t>(br) * W + bc;
+      const int c0 = bc * s_, c1 = std::min(cw, (bc + 1) * s_);
+      float min_range2 = std::numeric_limits<float>::infinity();
+      for (int r = r0; r < r1; ++r) {
+        for (int c = c0; c < c1; ++c) {
+          const std::size_t i = static_cast<std::size_t>(r) * cw + c;
+          const Eigen::Vector3f& p = cloud.points[i];
+          if (!p.allFinite()) continue;
+          const float range2 = p.squaredNorm();
+          if (!(range2 > 0.0f)) continue;
+          s.sample_of_point[i] = static_cast<std::int32_t>(k);
+          min_range2 = std::min(min_range2, range2);
+        }
+      }
+      if (!std::isfinite(min_range2)) continue;
+      const double rmin = std::sqrt(static_cast<double>(min_range2));
+      const double limit = rmin + s.MaxJump(rmin, params.noise);
+      const float keep2 = static_cast<float>(limit * limit);
+      Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+      int cr = 0, cg = 0, cb = 0;
+      std::uint32_t count = 0;
+      for (int r = r0; r < r1; ++r) {
+        for (int c = c0; c < c1; ++c) {
+          const std::size_t i = static_cast<std::size_t>(r) * cw + c;
+          if (s.sample_of_point[i] < 0) continue;
+          const Eigen::Vector3f& p = cloud.points[i];
+          if (p.squaredNorm() > keep2) continue;
+          sum += p;
+          if (colours) {
+            cr += cloud.colours[i].r;
+            cg += cloud.colours[i].g;
+            cb += cloud.colours[i].b;
+          }
+          ++count;
+        }
+      }
+      s.point_count[k] = count;
+      s.valid[k] = 1;
+      s.position[k] = sum / static_cast<float>(count);
+      s.range[k] = s.position[k].norm();
+      if (colours) {
+        const auto avg = [count](int v) {
+          return static_cast<std::uint8_t>((v + static_cast<int>(count) / 2) /
+                                           static_cast<int>(count));
+        };
+        s.colour[k] = Rgb{avg(cr), avg(cg), avg(cb)};
+      }
     }
   }
 
   // Neighbour graph and depth-discontinuity map.
+  s.edges.reserve(2 * n);
   std::vector<std::uint8_t> edge_sample(n, 0);
+  std::vector<float> jump2(n, 0.0f);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (s.valid[k]) jump2[k] = static_cast<float>(std::pow(s.MaxJump(s.range[k], params.noise), 2));
+  }
+  // The tolerance at the nearer of the two ranges.
   const auto connected = [&](std::size_t a, std::size_t b) {
     if (!s.valid[a] || !s.valid[b]) return false;
-    const double range = std::min(s.range[a], s.range[b]);
-    return (s.position[a] - s.position[b]).norm() <= s.MaxJump(range, params.noise);
+    return (s.position[a] - s.position[b]).squaredNorm() <= std::min(jump2[a], jump2[b]);
   };
   for (int r = 0; r < H; ++r) {
     for (int c = 0; c < W; ++c) {
@@ -210,48 +230,53 @@ void SampleOrganized(const PointCloud& cloud, const SamplingParams& params, Surf
   }
 
   // Integral images of the samples away from discontinuities.
-  Integral ix(W, H), iy(W, H), iz(W, H), icount(W, H);
+  Integral sums(W, H);
   for (int r = 0; r < H; ++r) {
-    double rx = 0, ry = 0, rz = 0, rc = 0;
+    Eigen::Vector4d row = Eigen::Vector4d::Zero();
     for (int c = 0; c < W; ++c) {
       const std::size_t k = static_cast<std::size_t>(r) * W + c;
       if (dist[k] > 0) {
-        rx += s.position[k].x();
-        ry += s.position[k].y();
-        rz += s.position[k].z();
-        rc += 1.0;
+        row += Eigen::Vector4d(s.position[k].x(), s.position[k].y(), s.position[k].z(), 1.0);
       }
-      ix.At(r + 1, c + 1) = ix.At(r, c + 1) + rx;
-      iy.At(r + 1, c + 1) = iy.At(r, c + 1) + ry;
-      iz.At(r + 1, c + 1) = iz.At(r, c + 1) + rz;
-      icount.At(r + 1, c + 1) = icount.At(r, c + 1) + rc;
+      sums.At(r + 1, c + 1) = sums.At(r, c + 1) + row;
     }
   }
-  const auto mean = [&](int r0, int r1, int c0, int c1, Eigen::Vector3d& out) {
-    r0 = std::max(r0, 0);
-    c0 = std::max(c0, 0);
-    r1 = std::min(r1, H - 1);
-    c1 = std::min(c1, W - 1);
-    if (r0 > r1 || c0 > c1) return false;
-    const double count = icount.Sum(r0, r1, c0, c1);
-    if (count < 0.5) return false;
-    out = Eigen::Vector3d(ix.Sum(r0, r1, c0, c1), iy.Sum(r0, r1, c0, c1),
-                          iz.Sum(r0, r1, c0, c1)) /
-          count;
+  // Average 3D gradient: the normal is the cross product of the differences between the means of
+  // the right and left, and of the lower and upper halves of the box. Next to a discontinuity a
+  // half may hold no sample; the middle row or column (which holds the sample itself) stands in,
+  // giving a one-sided difference. Each of the two three-way splits of the box costs eight
+  // integral-image lookups.
+  const auto mean = [](const Eigen::Vector4d& sum, Eigen::Vector3d& out) {
+    if (sum.w() < 0.5) return false;
+    out = sum.head<3>() / sum.w();
     return true;
   };
-  // Average 3D gradient: the normal is the cross product of the differences between the means of
-  // the right and left, and of the lower and upper halves of the box.
   for (int r = 0; r < H; ++r) {
     for (int c = 0; c < W; ++c) {
       const std::size_t k = static_cast<std::size_t>(r) * W + c;
       if (dist[k] == 0) continue;
       const int b = std::min(params.normal_radius, dist[k]);
-      Eigen::Vector3d left, right, top, bottom;
-      if (!mean(r - b, r + b, c - b, c - 1, left) || !mean(r - b, r + b, c + 1, c + b, right) ||
-          !mean(r - b, r - 1, c - b, c + b, top) || !mean(r + 1, r + b, c - b, c + b, bottom)) {
-        continue;
-      }
+      const int r0 = std::max(r - b, 0), r1 = std::min(r + b, H - 1);
+      const int c0 = std::max(c - b, 0), c1 = std::min(c + b, W - 1);
+      // Columns [c0, c - 1], [c, c], [c + 1, c1] of rows [r0, r1].
+      const auto column_prefix = [&](int x) {
+        return Eigen::Vector4d(sums.At(r1 + 1, x) - sums.At(r0, x));
+      };
+      const Eigen::Vector4d h0 = column_prefix(c0), h1 = column_prefix(c),
+                            h2 = column_prefix(c + 1), h3 = column_prefix(c1 + 1);
+      // Rows [r0, r - 1], [r, r], [r + 1, r1] of columns [c0, c1].
+      const auto row_prefix = [&](int y) {
+        return Eigen::Vector4d(sums.At(y, c1 + 1) - sums.At(y, c0));
+      };
+      const Eigen::Vector4d v0 = row_prefix(r0), v1 = row_prefix(r), v2 = row_prefix(r + 1),
+                            v3 = row_prefix(r1 + 1);
+      Eigen::Vector3d left = Eigen::Vector3d::Zero(), right = left, top = left, bottom = left,
+                      column = left, row = left;
+      if (!mean(h2 - h1, column) || !mean(v2 - v1, row)) continue;
+      if (!mean(h1 - h0, left)) left = column;
+      if (!mean(h3 - h2, right)) right = column;
+      if (!mean(v1 - v0, top)) top = row;
+      if (!mean(v3 - v2, bottom)) bottom = row;
       const Eigen::Vector3d nrm = (right - left).cross(bottom - top);
       const double len = nrm.norm();
       if (!(len > 0.0)) continue;
@@ -286,8 +311,7 @@ void SampleOrganized(const PointCloud& cloud, const SamplingParams& params, Surf
   s.normal.swap(filled);
 }
 
-void SampleUnorganized(const PointCloud& cloud, const SamplingParams& params,
-                       SurfaceSamples& s) {
+void SampleUnorganized(const PointCloud& cloud, const SamplingParams& params, SurfaceSamples& s) {
   s.organized = false;
   s.voxel_size_m = params.voxel_size_m;
   s.sample_of_point.assign(cloud.size(), -1);

@@ -55,12 +55,12 @@ struct SurfaceSamples {
   double spacing_per_m = 0.0;
   double voxel_size_m = 0.0;
 
-  std::vector<std::uint8_t> valid;          ///< 1 where the sample has a finite position
-  std::vector<Eigen::Vector3f> position;    ///< sensor frame, metres (NaN when invalid)
-  std::vector<Eigen::Vector3f> normal;      ///< unit, facing the sensor; NaN when unknown
-  std::vector<worldmodel::Rgb> colour;      ///< mean colour (grey when the cloud has none)
-  std::vector<float> range;                 ///< |position|, metres
-  std::vector<std::uint32_t> point_count;   ///< input points that fell into the sample
+  std::vector<std::uint8_t> valid;         ///< 1 where the sample has a finite position
+  std::vector<Eigen::Vector3f> position;   ///< sensor frame, metres (NaN when invalid)
+  std::vector<Eigen::Vector3f> normal;     ///< unit, facing the sensor; NaN when unknown
+  std::vector<worldmodel::Rgb> colour;     ///< mean colour (grey when the cloud has none)
+  std::vector<float> range;                ///< |position|, metres
+  std::vector<std::uint32_t> point_count;  ///< input points that fell into the sample
   /// Pairs of neighbouring samples on one surface (4-neighbours of the grid without a depth
   /// discontinuity; voxels within 1.8 voxel sizes), each pair once, first < second.
   std::vector<std::array<std::uint32_t, 2>> edges;

@@ -16,22 +16,29 @@
 namespace pickplace::segmentation {
 namespace {
 
+// RANSAC runs at least this many hypotheses, whatever the inlier ratio.
+constexpr int kMinIterations = 20;
+
 // A plane through the samples' mean with the direction of least variance as normal.
 std::optional<Plane> FitPlane(const SurfaceSamples& s, const std::vector<std::uint32_t>& idx) {
   if (idx.size() < 3) return std::nullopt;
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (std::uint32_t i : idx) mean += s.position[i].cast<double>();
-  mean /= static_cast<double>(idx.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  // One pass, about a pivot near the data (keeps the sums well conditioned).
+  const Eigen::Vector3d pivot = s.position[idx.front()].cast<double>();
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d sum2 = Eigen::Matrix3d::Zero();
   for (std::uint32_t i : idx) {
-    const Eigen::Vector3d d = s.position[i].cast<double>() - mean;
-    cov += d * d.transpose();
+    const Eigen::Vector3d d = s.position[i].cast<double>() - pivot;
+    sum += d;
+    sum2.noalias() += d * d.transpose();
   }
+  const double n = static_cast<double>(idx.size());
+  const Eigen::Vector3d mean = sum / n;
+  const Eigen::Matrix3d cov = sum2 / n - mean * mean.transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
   if (eig.info() != Eigen::Success) return std::nullopt;
   Plane plane;
   plane.normal = eig.eigenvectors().col(0).normalized();
-  plane.offset = -plane.normal.dot(mean);
+  plane.offset = -plane.normal.dot(mean + pivot);
   return plane;
 }
 
@@ -78,15 +85,19 @@ void TableFinderParams::Validate() const {
   }
   if (!(inlier_distance_m >= 0.0 && std::isfinite(inlier_distance_m)) ||
       !(inlier_sigmas >= 0.0 && std::isfinite(inlier_sigmas)) ||
-      inlier_distance_m + inlier_sigmas <= 0.0) {
-    bad("inlier_distance_m and inlier_sigmas must be >= 0, not both 0");
+      inlier_distance_m + inlier_sigmas <= 0.0 || !(label_distance_factor >= 1.0) ||
+      !std::isfinite(label_distance_factor)) {
+    bad("inlier_distance_m and inlier_sigmas must be >= 0, not both 0, and "
+        "label_distance_factor >= 1");
   }
   if (ransac_iterations < 1 || ransac_subsample < 3 || refinement_iterations < 0) {
     bad("ransac_iterations >= 1, ransac_subsample >= 3, refinement_iterations >= 0 required");
   }
   if (min_samples < 3 || !(min_sample_fraction >= 0.0 && min_sample_fraction <= 1.0) ||
-      !(min_area_m2 >= 0.0) || !(min_piece_fraction >= 0.0 && min_piece_fraction <= 1.0)) {
-    bad("min_samples >= 3 and the fractions in [0, 1] and min_area_m2 >= 0 required");
+      !(min_area_m2 >= 0.0) || !(min_piece_fraction >= 0.0 && min_piece_fraction <= 1.0) ||
+      !(label_hull_margin_m >= 0.0)) {
+    bad("min_samples >= 3, the fractions in [0, 1], min_area_m2 and label_hull_margin_m >= 0 "
+        "required");
   }
 }
 
@@ -99,8 +110,8 @@ std::optional<TableSamples> FindTableInSamples(const SurfaceSamples& s,
   if (up_sensor) up = up_sensor->normalized();
   const double cos_normal = std::cos(params.max_normal_angle_rad);
   const double cos_tilt = std::cos(params.max_tilt_rad);
-  const double cos_prefilter = std::cos(std::min(M_PI / 2, params.max_tilt_rad +
-                                                               params.max_normal_angle_rad));
+  const double cos_prefilter =
+      std::cos(std::min(M_PI / 2, params.max_tilt_rad + params.max_normal_angle_rad));
 
   std::size_t valid_count = 0;
   std::vector<std::uint32_t> candidates;
@@ -131,11 +142,20 @@ std::optional<TableSamples> FindTableInSamples(const SurfaceSamples& s,
   for (std::uint32_t i : candidates) {
     tolerance[i] = static_cast<float>(params.InlierDistance(s.range[i], noise));
   }
-  const auto is_inlier = [&](std::uint32_t i, const Plane& plane, double cos_limit) {
-    const Eigen::Vector3d p = s.position[i].cast<double>();
-    if (std::abs(plane.SignedDistance(p)) > tolerance[i]) return false;
-    const double c = s.normal[i].cast<double>().dot(plane.normal);
-    return std::abs(c) >= cos_limit;
+  const auto is_inlier = [&](std::uint32_t i, const Eigen::Vector4f& plane, float cos_limit) {
+    if (std::abs(plane.head<3>().dot(s.position[i]) + plane.w()) > tolerance[i]) return false;
+    return std::abs(s.normal[i].dot(plane.head<3>())) >= cos_limit;
+  };
+  const auto as_float = [](const Plane& p) {
+    return Eigen::Vector4f(static_cast<float>(p.normal.x()), static_cast<float>(p.normal.y()),
+                           static_cast<float>(p.normal.z()), static_cast<float>(p.offset));
+  };
+  const float cos_normal_f = static_cast<float>(cos_normal);
+  // Adaptive termination (Hartley & Zisserman, Multiple View Geometry, 4.7.1): stop once a
+  // better plane is unlikely to exist, with 99.99 % confidence.
+  const auto iterations_needed = [](double inlier_ratio) {
+    const double w3 = std::pow(std::clamp(inlier_ratio, 1e-3, 0.999), 3.0);
+    return std::log(1e-4) / std::log(1.0 - w3);
   };
 
   std::optional<Plane> best;
@@ -145,23 +165,28 @@ std::optional<TableSamples> FindTableInSamples(const SurfaceSamples& s,
     const std::uint32_t b = subsample[pick(subsample.size())];
     const std::uint32_t c = subsample[pick(subsample.size())];
     const Eigen::Vector3d pa = s.position[a].cast<double>();
-    const Eigen::Vector3d n = (s.position[b].cast<double>() - pa)
-                                  .cross(s.position[c].cast<double>() - pa);
+    const Eigen::Vector3d n =
+        (s.position[b].cast<double>() - pa).cross(s.position[c].cast<double>() - pa);
     if (n.norm() < 1e-8) continue;
     Plane plane;
     plane.normal = n.normalized();
     plane.offset = -plane.normal.dot(pa);
     Orient(plane, up);
     if (up && plane.normal.dot(*up) < cos_tilt) continue;
-    if (!is_inlier(a, plane, cos_normal) || !is_inlier(b, plane, cos_normal) ||
-        !is_inlier(c, plane, cos_normal)) {
+    const Eigen::Vector4f pf = as_float(plane);
+    if (!is_inlier(a, pf, cos_normal_f) || !is_inlier(b, pf, cos_normal_f) ||
+        !is_inlier(c, pf, cos_normal_f)) {
       continue;
     }
     std::size_t score = 0;
-    for (std::uint32_t i : subsample) score += is_inlier(i, plane, cos_normal) ? 1 : 0;
+    for (std::uint32_t i : subsample) score += is_inlier(i, pf, cos_normal_f) ? 1 : 0;
     if (score > best_score) {
       best_score = score;
       best = plane;
+    }
+    if (it + 1 >= kMinIterations &&
+        it + 1 >= iterations_needed(static_cast<double>(best_score) / subsample.size())) {
+      break;
     }
   }
   if (!best) return std::nullopt;
@@ -171,8 +196,9 @@ std::optional<TableSamples> FindTableInSamples(const SurfaceSamples& s,
   std::vector<std::uint32_t> inliers;
   for (int it = 0; it <= params.refinement_iterations; ++it) {
     inliers.clear();
+    const Eigen::Vector4f pf = as_float(plane);
     for (std::uint32_t i : candidates) {
-      if (is_inlier(i, plane, cos_normal)) inliers.push_back(i);
+      if (is_inlier(i, pf, cos_normal_f)) inliers.push_back(i);
     }
     if (it == params.refinement_iterations) break;
     const std::optional<Plane> refit = FitPlane(s, inliers);
@@ -216,10 +242,19 @@ std::optional<TableSamples> FindTableInSamples(const SurfaceSamples& s,
   std::vector<Eigen::Vector2d> uv;
   uv.reserve(table.table_samples);
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  // The hull of a region is the hull of its boundary: on a grid, only samples with a neighbour
+  // outside the table need projecting.
+  const auto on_boundary = [&](std::size_t i) {
+    if (!s.organized) return true;
+    const int W = s.grid_width, H = s.grid_height;
+    const int r = static_cast<int>(i) / W, c = static_cast<int>(i) % W;
+    return r == 0 || c == 0 || r == H - 1 || c == W - 1 || !table.is_table[i - 1] ||
+           !table.is_table[i + 1] || !table.is_table[i - W] || !table.is_table[i + W];
+  };
   for (std::size_t i = 0; i < s.size(); ++i) {
     if (!table.is_table[i]) continue;
     const Eigen::Vector3d p = s.position[i].cast<double>();
-    uv.push_back(table.Project(p));
+    if (on_boundary(i)) uv.push_back(table.Project(p));
     centroid += p;
   }
   centroid /= static_cast<double>(table.table_samples);
@@ -248,8 +283,8 @@ Table MakeTable(const TableSamples& found, const Eigen::Isometry3d& X_work_senso
   std::size_t front = 0;
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < n; ++i) {
-    const double d = DistanceToSegment(Eigen::Vector2d::Zero(), found.hull_uv[i],
-                                       found.hull_uv[(i + 1) % n]);
+    const double d =
+        DistanceToSegment(Eigen::Vector2d::Zero(), found.hull_uv[i], found.hull_uv[(i + 1) % n]);
     if (d < best) {
       best = d;
       front = i;
@@ -283,8 +318,7 @@ TableResult FindTable(const worldmodel::PointCloud& cloud, const TableFinderPara
   TableResult result;
   const auto finish = [&]() {
     result.elapsed_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-            .count();
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     return result;
   };
   if (std::none_of(samples.valid.begin(), samples.valid.end(), [](std::uint8_t v) { return v; })) {
@@ -306,9 +340,10 @@ TableResult FindTable(const worldmodel::PointCloud& cloud, const TableFinderPara
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     if (samples.sample_of_point[i] < 0) continue;
     const Eigen::Vector3d p = cloud.points[i].cast<double>();
-    const double tolerance = params.InlierDistance(p.norm(), sampling.noise);
+    const double tolerance =
+        params.label_distance_factor * params.InlierDistance(p.norm(), sampling.noise);
     if (std::abs(found->plane_sensor.SignedDistance(p)) > tolerance) continue;
-    if (!InConvexPolygon(found->hull_uv, found->Project(p))) continue;
+    if (!InConvexPolygon(found->hull_uv, found->Project(p), params.label_hull_margin_m)) continue;
     result.inliers.push_back(static_cast<std::uint32_t>(i));
   }
   return finish();

@@ -43,8 +43,15 @@ struct TableFinderParams {
   /// deviations at its range (see NoiseModel).
   double inlier_distance_m = 0.004;
   double inlier_sigmas = 2.5;
-  /// RANSAC (Fischler & Bolles 1981) on a random subsample, then least-squares refits on all
-  /// inliers.
+  /// Points that belong to no object are labelled table within this many inlier distances of
+  /// the plane: a real table is not quite flat, and a depth camera bends it a little.
+  double label_distance_factor = 2.0;
+  /// ...and within this distance of the hull of the table's samples (which misses the outermost
+  /// points, whose normals are unreliable), metres.
+  double label_hull_margin_m = 0.02;
+  /// RANSAC (Fischler & Bolles 1981) on a random subsample, at most ransac_iterations hypotheses
+  /// (fewer when the inlier ratio found makes a better plane unlikely), then least-squares refits
+  /// on all inliers.
   int ransac_iterations = 200;
   int ransac_subsample = 2000;
   int refinement_iterations = 3;
@@ -124,7 +131,8 @@ Table MakeTable(const TableSamples& found, const Eigen::Isometry3d& X_work_senso
 struct TableResult {
   TableStatus status = TableStatus::kNoValidPoints;
   std::optional<Table> table;  ///< when status == kFound
-  /// Indices of the input points on the table (within the inlier distance and inside the hull).
+  /// Indices of the input points on the table (within label_distance_factor inlier distances
+  /// and inside the hull).
   std::vector<std::uint32_t> inliers;
   double elapsed_ms = 0.0;
 };

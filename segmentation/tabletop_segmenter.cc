@@ -59,8 +59,8 @@ TableSamples TableInSamples(const SurfaceSamples& s, const Table& table,
 }
 
 // Labels every input point, builds the objects and fits their shapes.
-void Finish(const worldmodel::PointCloud& cloud, const SurfaceSamples& s,
-            const TableSamples& found, const Table& table, const Eigen::Isometry3d& X_work_sensor,
+void Finish(const worldmodel::PointCloud& cloud, const SurfaceSamples& s, const TableSamples& found,
+            const Table& table, const Eigen::Isometry3d& X_work_sensor,
             const SegmentationParams& params, SegmentationResult& result, Clock::time_point t0) {
   const Clock::time_point t_objects = Clock::now();
   result.diagnostics =
@@ -71,20 +71,32 @@ void Finish(const worldmodel::PointCloud& cloud, const SurfaceSamples& s,
 
   // Per-point labels: a point takes its sample's object when it lies near that sample (a block
   // straddling an edge may hold background points too), else the object of the nearest nearby
-  // sample, else the table when it is on the plane inside the hull.
+  // sample, else the table when it lies within the (wider) labelling band of the plane, inside
+  // the hull.
   const Plane& plane = found.plane_sensor;
   const std::size_t count = result.diagnostics.count;
   result.labels.assign(cloud.size(), kUnassignedLabel);
   const NoiseModel& noise = params.sampling.noise;
+  // Per sample (the points of a block are within millimetres of each other): the tolerances,
+  // and whether the sample lies inside the table's hull (-1: not yet known).
+  std::vector<float> tolerance_of(s.size()), jump_of(s.size());
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    if (!s.valid[k]) continue;
+    tolerance_of[k] = static_cast<float>(params.table.InlierDistance(s.range[k], noise));
+    jump_of[k] = static_cast<float>(s.MaxJump(s.range[k], noise));
+  }
+  std::vector<std::int8_t> in_hull(s.size(), -1);
+  const Eigen::Vector3f normal_f = plane.normal.cast<float>();
+  const float offset_f = static_cast<float>(plane.offset);
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const std::int32_t k = s.sample_of_point[i];
-    if (k < 0) continue;
+    if (k < 0 || !s.valid[k]) continue;
     const Eigen::Vector3f& p = cloud.points[i];
-    const float range = p.norm();
-    const double h = plane.SignedDistance(p.cast<double>());
-    const double tolerance = params.table.InlierDistance(range, noise);
-    if (h < -tolerance) continue;
-    const float jump = static_cast<float>(s.MaxJump(range, noise));
+    const float h = normal_f.dot(p) + offset_f;
+    const float tolerance = tolerance_of[k];
+    const float band = static_cast<float>(params.table.label_distance_factor) * tolerance;
+    if (h < -band) continue;
+    const float jump = jump_of[k];
     std::int32_t object = -1;
     if (object_of_sample[k] >= 0 && (s.position[k] - p).norm() <= jump) {
       object = object_of_sample[k];
@@ -108,8 +120,14 @@ void Finish(const worldmodel::PointCloud& cloud, const SurfaceSamples& s,
     }
     if (object >= 0) {
       result.labels[i] = kFirstObjectLabel + static_cast<std::uint32_t>(object);
-    } else if (h <= tolerance && InConvexPolygon(found.hull_uv, found.Project(p.cast<double>()))) {
-      result.labels[i] = kTableLabel;
+    } else if (h <= band) {
+      if (in_hull[k] < 0) {
+        // The table's own samples made the hull.
+        in_hull[k] = found.is_table[k] ||
+                     InConvexPolygon(found.hull_uv, found.Project(s.position[k].cast<double>()),
+                                     params.table.label_hull_margin_m);
+      }
+      if (in_hull[k]) result.labels[i] = kTableLabel;
     }
   }
   const Clock::time_point t_shapes = Clock::now();
@@ -193,7 +211,8 @@ SegmentationResult Segment(const worldmodel::PointCloud& cloud, const Segmentati
   }
   const Eigen::Isometry3d X_work_sensor = WorkFromSensor(cloud, params.frame);
   std::optional<Eigen::Vector3d> up_sensor;
-  if (params.table.up) up_sensor = X_work_sensor.linear().transpose() * params.table.up->normalized();
+  if (params.table.up)
+    up_sensor = X_work_sensor.linear().transpose() * params.table.up->normalized();
   const std::optional<TableSamples> found =
       FindTableInSamples(samples, params.table, params.sampling.noise, up_sensor);
   result.timings.table_ms = Ms(t_table, Clock::now());

@@ -36,11 +36,11 @@ struct SegmentationParams {
 
 /// One object on the table.
 struct SegmentedObject {
-  std::uint32_t label = kFirstObjectLabel;  ///< its label in SegmentationResult::labels
-  std::vector<std::uint32_t> indices;       ///< its input points
-  ObjectShape shape;                        ///< work frame
+  std::uint32_t label = kFirstObjectLabel;             ///< its label in SegmentationResult::labels
+  std::vector<std::uint32_t> indices;                  ///< its input points
+  ObjectShape shape;                                   ///< work frame
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< of its points, work frame
-  double top_height_m = 0.0;                ///< above the table
+  double top_height_m = 0.0;                           ///< above the table
   worldmodel::Rgb mean_colour;
 };
 

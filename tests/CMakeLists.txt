@@ -14,6 +14,7 @@ function(pickplace_test name)
 endfunction()
 
 add_subdirectory(worldmodel)
+add_subdirectory(segmentation)
 add_subdirectory(pipeline)
 add_subdirectory(drivers)
 add_subdirectory(apps)

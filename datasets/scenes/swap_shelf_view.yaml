@@ -1,7 +1,7 @@
 # The swap scene seen with the head raised to look at the cabinet's shelf: the shelf top is the
 # largest horizontal plane in view, and must not be taken for the table (the
 # original robot did, and lost 45 s re-aiming its head each time). The soup can stands 9 cm left of
-# where it is in swap.yaml, so that the box does not hide it from this higher viewpoint.
+# where it is in swap.yaml, so that the box does not hide it from this viewpoint.
 #
 # World frame: the floor at z = 0, the PR2's base_footprint at the origin facing +x.
 # The cabinet follows the original world specification: 50 cm high, 33 cm deep, a shelf at
