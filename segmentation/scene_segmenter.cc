@@ -18,11 +18,16 @@ using worldmodel::ObjectModel;
 using worldmodel::OrientedBox;
 using worldmodel::TableModel;
 
-// The direction of the longest straight run of points (RANSAC line, 1 cm inlier band, at least
+// The longest straight run of points (RANSAC line, 1 cm inlier band, at least
 // 30 inliers spanning 20 cm) among those facing the robot from `centre`, refined by a
 // least-squares fit of its inliers; nullopt without one. Deterministic.
-std::optional<Eigen::Vector2d> FrontFaceDirection(const std::vector<Eigen::Vector2d>& points,
-                                                  const Eigen::Vector2d& centre) {
+struct Line2d {
+  Eigen::Vector2d direction;  ///< unit
+  Eigen::Vector2d point;      ///< the inliers' mean
+};
+
+std::optional<Line2d> FrontFaceLine(const std::vector<Eigen::Vector2d>& points,
+                                    const Eigen::Vector2d& centre) {
   if (points.size() < 30) return std::nullopt;
   std::uint64_t state = 0x9e3779b97f4a7c15ULL;
   const auto next = [&]() {
@@ -66,15 +71,15 @@ std::optional<Eigen::Vector2d> FrontFaceDirection(const std::vector<Eigen::Vecto
     hi = std::max(hi, dir.dot(p));
   }
   if (hi - lo < 0.2) return std::nullopt;
-  return dir;
+  return Line2d{dir, mean};
 }
 
 // The table as the scene sees it: a slab under the plane whose sides are the smallest rectangle
 // around the table's points in view: the stereo table hull and the laser returns in the plane's
-// band, which cover much more of the table than the camera's view. The front edge, nearest the
-// robot, is the camera's (the laser's 1 cm range noise would pull it towards the robot); the
-// laser extends the other sides by 1 % quantiles of its returns (sparse and noisy). The front
-// side is the one facing the robot.
+// band, which cover much more of the table than the camera's view. The laser extends the back
+// and the sides by 1 % quantiles of its returns (sparse and noisy); the front edge, nearest the
+// robot, comes from the laser's view of the table's front face (see below). The front side is
+// the one facing the robot.
 TableModel MakeTableModel(const Table& table, const worldmodel::PointCloud* laser,
                           const SceneSegmenterParams& params) {
   TableModel m;
@@ -105,7 +110,8 @@ TableModel MakeTableModel(const Table& table, const worldmodel::PointCloud* lase
   Eigen::Vector2d axis = (table.front_edge[1] - table.front_edge[0]).head<2>();
   if (axis.norm() < 1e-9) axis = Eigen::Vector2d::UnitY();
   axis.normalize();
-  if (const auto line = FrontFaceDirection(face_xy, table.centroid.head<2>())) axis = *line;
+  const auto face = FrontFaceLine(face_xy, table.centroid.head<2>());
+  if (face) axis = face->direction;
   // Of the four side normals, the one pointing most towards the robot (base_link origin) from
   // the table's centroid is the front; `into` is its opposite, `along` points left.
   const Eigen::Vector2d centre = table.centroid.head<2>();
@@ -137,8 +143,12 @@ TableModel MakeTableModel(const Table& table, const worldmodel::PointCloud* lase
     const std::size_t k = ls.size() / 100;
     s0 = std::min(s0, ls[k]);
     s1 = std::max(s1, ls[ls.size() - 1 - k]);
-    t1 = std::max(t1, lt[lt.size() - 1 - k]);  // the front stays the camera's: 1 cm sharper
+    t1 = std::max(t1, lt[lt.size() - 1 - k]);
   }
+  // The front edge: where the laser's front-face line is, when it has one (the face averages
+  // many returns and is there whether or not the camera's view reaches the edge); else the
+  // camera's nearest table points.
+  if (face) t0 = into.dot(Eigen::Vector3d(face->point.x(), face->point.y(), 0.0));
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.linear().col(0) = into;
   X.linear().col(1) = along;
@@ -167,6 +177,7 @@ SceneSegmentation SegmentScene(const worldmodel::PointCloud& stereo,
   SegmentationParams seg = params.segmentation;
   seg.frame = WorkFrame::kBase;
   seg.table.up = Eigen::Vector3d::UnitZ();
+  seg.objects.appendage_max_points = params.appendage_max_points;
   seg.Validate();
   params.cabinet.Validate();
 

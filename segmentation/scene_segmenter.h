@@ -33,6 +33,9 @@ struct SceneSegmenterParams {
   double max_object_top_m = 0.09;
   /// Clusters within this distance of a cabinet part belong to the cabinet.
   double cabinet_margin_m = 0.015;
+  /// The camera-frame segmenter's appendage join (SegmentationParams::objects) is off here:
+  /// stereo strays float just above the table next to the objects, and would be joined to them.
+  int appendage_max_points = 0;
   /// An object keeps a previous id when its centre moved at most this far and its shape kind is
   /// the same.
   double id_match_distance_m = 0.05;
