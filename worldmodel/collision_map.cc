@@ -373,7 +373,7 @@ void CollisionMap::WriteLaserOctree(const std::string& path) const {
 std::vector<CollisionMap::DumpPoint> CollisionMap::DumpPoints(double spacing_m) const {
   std::vector<DumpPoint> out;
   for (const auto& k : known_) {
-    for (const auto& p : SampleSurface(k.shape, spacing_m)) {
+    for (const auto& p : SampleShapeSurface(k.shape, spacing_m)) {
       out.push_back({p, CollisionLayer::kKnownObjects});
     }
   }
@@ -382,8 +382,8 @@ std::vector<CollisionMap::DumpPoint> CollisionMap::DumpPoints(double spacing_m) 
   return out;
 }
 
-std::vector<Eigen::Vector3d> SampleSurface(const Shape& shape, double spacing_m) {
-  if (!(spacing_m > 0)) throw std::invalid_argument("SampleSurface: spacing must be positive");
+std::vector<Eigen::Vector3d> SampleShapeSurface(const Shape& shape, double spacing_m) {
+  if (!(spacing_m > 0)) throw std::invalid_argument("SampleShapeSurface: spacing must be positive");
   std::vector<Eigen::Vector3d> out;
   if (const auto* box = std::get_if<OrientedBox>(&shape)) {
     const Eigen::Vector3d h = box->half_extents();

@@ -136,6 +136,6 @@ class CollisionMap {
 
 /// Points on the surface of a shape, about `spacing_m` apart (a grid on each face; rings and
 /// caps for a cylinder). Throws std::invalid_argument when spacing is not positive.
-std::vector<Eigen::Vector3d> SampleSurface(const Shape& shape, double spacing_m);
+std::vector<Eigen::Vector3d> SampleShapeSurface(const Shape& shape, double spacing_m);
 
 }  // namespace pickplace::worldmodel

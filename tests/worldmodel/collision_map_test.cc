@@ -156,7 +156,7 @@ TEST(CollisionMapTest, SurfaceSamplesLieOnTheSurfaceAndCoverIt) {
       OrientedBox(MakePose(0.1, 0.2, 0.3, 0.4, 0.5, 0.6), {0.1, 0.03, 0.2}),
       Cylinder(MakePose(0.0, 0.0, 0.5, 0.2, 0, 0), 0.04, 0.12)};
   for (const auto& s : shapes) {
-    const auto samples = SampleSurface(s, 0.01);
+    const auto samples = SampleShapeSurface(s, 0.01);
     for (const auto& p : samples) EXPECT_NEAR(SignedDistance(s, p), 0.0, 1e-9);
     // Random surface points (from rays out of the centre) have a sample within the spacing.
     std::normal_distribution<double> g;
@@ -174,7 +174,7 @@ TEST(CollisionMapTest, SurfaceSamplesLieOnTheSurfaceAndCoverIt) {
       EXPECT_LT(best, 0.01);
     }
   }
-  EXPECT_THROW(SampleSurface(shapes[0], 0.0), std::invalid_argument);
+  EXPECT_THROW(SampleShapeSurface(shapes[0], 0.0), std::invalid_argument);
 }
 
 TEST(CollisionMapTest, BadParametersThrow) {
