@@ -26,3 +26,9 @@ target_link_libraries(segmentation_bench
 target_compile_definitions(segmentation_bench
   PRIVATE PICKPLACE_SHARED_DATASETS="${PICKPLACE_BENCH_SHARED_DATASETS}")
 pickplace_warnings(segmentation_bench)
+
+# perception_bench: Perception::Update on the shipped swap recording, and peak memory.
+add_executable(perception_bench perception_bench.cc)
+target_link_libraries(perception_bench PRIVATE pickplace::pipeline pickplace::drivers benchmark::benchmark)
+target_compile_definitions(perception_bench PRIVATE PICKPLACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+pickplace_warnings(perception_bench)

@@ -1,0 +1,37 @@
+// Perception::Update on the shipped swap recording (stereo + laser, collision map included), one
+// thread, file I/O excluded; and the process's peak memory. Target (issue 3): <= 40 ms, < 200 MB.
+#include <sys/resource.h>
+
+#include <string>
+
+#include <benchmark/benchmark.h>
+
+#include "drivers/pcd/recording.h"
+#include "pipeline/perception.h"
+
+namespace {
+
+void BM_PerceptionUpdateSwap(benchmark::State& state) {
+  const auto rec = pickplace::drivers::ReadRecording(std::string(PICKPLACE_SOURCE_DIR) +
+                                                     "/datasets/recordings/swap");
+  pickplace::pipeline::Perception perception;
+  pickplace::pipeline::PerceptionTimings last;
+  for (auto _ : state) {
+    auto r = perception.Update(rec.frames.at(0));
+    last = r.timings;
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["segmentation_ms"] = last.segmentation_ms;
+  state.counters["collision_map_ms"] = last.collision_map_ms;
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  state.counters["peak_rss_MB"] = usage.ru_maxrss / 1024.0;
+}
+BENCHMARK(BM_PerceptionUpdateSwap)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
+
+}  // namespace
+
+BENCHMARK_MAIN();
