@@ -4,10 +4,10 @@
 #include <fstream>
 #include <iostream>
 #include <map>
-#include <sstream>
 
 #include "apps/cli.h"
 #include "apps/commands.h"
+#include "apps/json_writer.h"
 #include "drivers/pcd/recording.h"
 #include "drivers/pictures/cloud_image.h"
 #include "drivers/sim/simulated_pr2.h"
@@ -43,25 +43,10 @@ CloudStats Stats(const SimulatedCloud& c, const worldmodel::Scene& scene,
   return s;
 }
 
-std::string JsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char ch : s) {
-    if (ch == '"' || ch == '\\') out += '\\';
-    out += ch;
-  }
-  return out + "\"";
-}
-
-std::string ObjectsJson(const CloudStats& s) {
-  std::ostringstream o;
-  o << "{";
-  bool first = true;
-  for (const auto& [id, n] : s.per_object) {
-    o << (first ? "" : ", ") << JsonString(id) << ": " << n;
-    first = false;
-  }
-  o << "}";
-  return o.str();
+void WriteObjects(JsonWriter& j, const CloudStats& s) {
+  j.BeginObject("objects");
+  for (const auto& [id, n] : s.per_object) j.Value(id.c_str(), n);
+  j.EndObject();
 }
 
 std::uintmax_t FolderBytes(const fs::path& dir, const std::vector<std::string>& files) {
@@ -125,15 +110,30 @@ int RunSimulate(const std::vector<std::string>& args) {
                                           drivers::kManifestName, "stereo.png"};
   const std::uintmax_t bytes = FolderBytes(out, files);
 
+  JsonWriter j;
+  j.BeginObject();
+  j.Value("command", "simulate");
+  j.Value("scene", scene.name);
+  j.Value("scene_file", scene_path);
+  j.Value("seed", static_cast<long long>(seed));
+  j.BeginObject("stereo");
+  j.Value("width", static_cast<int>(stereo.cloud.width));
+  j.Value("height", static_cast<int>(stereo.cloud.height));
+  j.Value("points", ss.points);
+  j.Value("stray", ss.stray);
+  WriteObjects(j, ss);
+  j.EndObject();
+  j.BeginObject("laser");
+  j.Value("points", ls.points);
+  j.Value("floor", ls.floor);
+  WriteObjects(j, ls);
+  j.EndObject();
+  j.Value("bytes", static_cast<long long>(bytes));
+  j.Value("simulate_s", sim_s);
+  j.Value("write_s", write_s);
+  j.EndObject();
   std::ofstream report(out / "report.json");
-  report << "{\n  \"command\": \"simulate\",\n  \"scene\": " << JsonString(scene.name)
-         << ",\n  \"scene_file\": " << JsonString(scene_path) << ",\n  \"seed\": " << seed
-         << ",\n  \"stereo\": {\"width\": " << stereo.cloud.width
-         << ", \"height\": " << stereo.cloud.height << ", \"points\": " << ss.points
-         << ", \"stray\": " << ss.stray << ", \"objects\": " << ObjectsJson(ss)
-         << "},\n  \"laser\": {\"points\": " << ls.points << ", \"floor\": " << ls.floor
-         << ", \"objects\": " << ObjectsJson(ls) << "},\n  \"bytes\": " << bytes
-         << ",\n  \"simulate_s\": " << sim_s << ",\n  \"write_s\": " << write_s << "\n}\n";
+  report << j.str();
   if (!report) throw std::runtime_error((out / "report.json").string() + ": cannot write");
 
   if (!quiet) {

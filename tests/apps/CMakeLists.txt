@@ -1,6 +1,7 @@
 pickplace_test(apps_test
   SOURCES
     cli_test.cc
+    json_writer_test.cc
     pickplace_command_test.cc
   LIBS pickplace_cli pickplace::drivers)
 target_compile_definitions(apps_test PRIVATE PICKPLACE_BIN="$<TARGET_FILE:pickplace>")
