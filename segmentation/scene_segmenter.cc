@@ -181,24 +181,31 @@ SceneSegmentation SegmentScene(const worldmodel::PointCloud& stereo,
   seg.Validate();
   params.cabinet.Validate();
 
-  // Horizontal planes, largest first; each search masks the previous plane's points.
-  worldmodel::PointCloud masked = stereo;
-  const float nan = std::numeric_limits<float>::quiet_NaN();
+  // Horizontal planes, largest first, on one set of surface samples; each search masks the
+  // previous plane's samples.
+  const SurfaceSamples all_samples = SampleSurface(stereo, seg.sampling);
+  SurfaceSamples samples = all_samples;
+  if (std::none_of(samples.valid.begin(), samples.valid.end(), [](std::uint8_t v) { return v; })) {
+    out.status = SegmentationStatus::kNoValidPoints;
+    out.notes.push_back("no table in view: the stereo cloud has no valid points");
+    return out;
+  }
+  const Eigen::Vector3d up_sensor =
+      stereo.X_base_sensor.linear().transpose() * Eigen::Vector3d::UnitZ();
   std::vector<std::pair<Table, std::size_t>> candidates;
   for (int k = 0; k < params.max_planes; ++k) {
-    const TableResult found = FindTable(masked, seg.table, seg.sampling, WorkFrame::kBase);
-    if (found.status == TableStatus::kNoValidPoints && k == 0) {
-      out.status = SegmentationStatus::kNoValidPoints;
-      out.notes.push_back("no table in view: the stereo cloud has no valid points");
-      return out;
-    }
-    if (found.status != TableStatus::kFound) break;
-    const double above_floor = found.table->height_m + worldmodel::kFootprintToBaseLinkZ;
+    const std::optional<TableSamples> found =
+        FindTableInSamples(samples, seg.table, seg.sampling.noise, up_sensor);
+    if (!found) break;
+    const Table plane = MakeTable(*found, stereo.X_base_sensor);
+    const double above_floor = plane.height_m + worldmodel::kFootprintToBaseLinkZ;
     const bool in_band =
         above_floor >= params.min_table_height_m && above_floor <= params.max_table_height_m;
-    out.planes.push_back({found.table->height_m, found.inliers.size(), in_band});
-    if (in_band) candidates.push_back({*found.table, found.inliers.size()});
-    for (auto i : found.inliers) masked.points[i] = Eigen::Vector3f(nan, nan, nan);
+    out.planes.push_back({plane.height_m, found->table_samples, in_band});
+    if (in_band) candidates.push_back({plane, found->table_samples});
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      if (found->is_table[i]) samples.valid[i] = 0;
+    }
   }
   std::size_t largest = 0;
   for (const auto& c : candidates) largest = std::max(largest, c.second);
@@ -219,7 +226,7 @@ SceneSegmentation SegmentScene(const worldmodel::PointCloud& stereo,
   out.status = SegmentationStatus::kOk;
   out.table = MakeTableModel(*table, laser, params);
 
-  const SegmentationResult objects = SegmentOnTable(stereo, *table, seg);
+  const SegmentationResult objects = SegmentOnTable(stereo, all_samples, *table, seg);
   out.stereo_labels.assign(stereo.size(), kUnassignedLabel);
   for (std::size_t i = 0; i < objects.labels.size(); ++i) {
     if (objects.labels[i] == kTableLabel) out.stereo_labels[i] = kTableLabel;

@@ -231,10 +231,24 @@ SegmentationResult SegmentOnTable(const worldmodel::PointCloud& cloud, const Tab
                                   const SegmentationParams& params) {
   const Clock::time_point t0 = Clock::now();
   params.Validate();
-  SegmentationResult result;
   const SurfaceSamples samples = SampleSurface(cloud, params.sampling);
+  const double sampling_ms = Ms(t0, Clock::now());
+  SegmentationResult result = SegmentOnTable(cloud, samples, table, params);
+  result.timings.sampling_ms = sampling_ms;
+  result.timings.total_ms += sampling_ms;
+  return result;
+}
+
+SegmentationResult SegmentOnTable(const worldmodel::PointCloud& cloud,
+                                  const SurfaceSamples& samples, const Table& table,
+                                  const SegmentationParams& params) {
+  const Clock::time_point t0 = Clock::now();
+  params.Validate();
+  if (samples.sample_of_point.size() != cloud.size()) {
+    throw std::invalid_argument("SegmentOnTable: the samples were not taken from this cloud");
+  }
+  SegmentationResult result;
   const Clock::time_point t_table = Clock::now();
-  result.timings.sampling_ms = Ms(t0, t_table);
   result.labels.assign(cloud.size(), kUnassignedLabel);
   const Eigen::Isometry3d X_work_sensor = WorkFromSensor(cloud, params.frame);
   const TableSamples found = TableInSamples(samples, table, X_work_sensor, params);

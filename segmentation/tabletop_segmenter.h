@@ -88,4 +88,11 @@ SegmentationResult Segment(const worldmodel::PointCloud& cloud,
 SegmentationResult SegmentOnTable(const worldmodel::PointCloud& cloud, const Table& table,
                                   const SegmentationParams& params = {});
 
+/// As above, on surface samples already taken from `cloud` with params.sampling (so that a
+/// caller that searched the samples for planes does not sample twice). Throws
+/// std::invalid_argument when the samples do not belong to the cloud, or as above.
+SegmentationResult SegmentOnTable(const worldmodel::PointCloud& cloud,
+                                  const SurfaceSamples& samples, const Table& table,
+                                  const SegmentationParams& params = {});
+
 }  // namespace pickplace::segmentation
