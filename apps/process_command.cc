@@ -260,7 +260,12 @@ int RunProcess(const std::vector<std::string>& args) {
         "wrote %s: world.json collision_map.pcd laser.bt collision_map.png known_objects.png\n",
         out.string().c_str());
   }
-  return w.table ? 0 : 1;
+  if (!w.table) {
+    std::fprintf(stderr, "pickplace process: no table found%s\n",
+                 w.notes.empty() ? "" : (": " + w.notes.front()).c_str());
+    return 1;
+  }
+  return 0;
 }
 
 }  // namespace pickplace::apps

@@ -71,6 +71,14 @@ PerceptionResult Perception::Update(const SensorFrame& frame) {
   r.world.cabinet = r.segmentation.cabinet;
   r.world.objects = r.segmentation.objects;
   r.world.notes = r.segmentation.notes;
+  const std::size_t finite_in = frame.stereo.CountFinite();
+  if (finite_in > 0 && stereo.CountFinite() == 0) {
+    r.world.notes.insert(r.world.notes.begin(),
+                         "all " + std::to_string(finite_in) +
+                             " stereo points lie outside the crop box in base_link: is the "
+                             "cloud's VIEWPOINT its sensor pose in base_link (a camera-frame "
+                             "cloud belongs to `pickplace segment`)?");
+  }
   if (!last_laser_) r.world.notes.push_back("no laser sweep yet: the laser layer is empty");
   const auto t2 = Clock::now();
 

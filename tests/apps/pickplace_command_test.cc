@@ -222,6 +222,13 @@ TEST_F(PickplaceCommandTest, ProcessRejectsBadInputWithOneLine) {
   EXPECT_EQ(broken.status, 1);
   EXPECT_EQ(Lines(broken.out), 1u) << broken.out;
   EXPECT_NE(broken.out.find("broken.pcd"), std::string::npos);
+  // A camera-frame cloud (no base_link pose): no table, one line saying why.
+  const Result camera = RunPickplace(
+      "process --quiet --stereo " + std::string(PICKPLACE_SHARED_DATASETS) +
+      "/pcl-tutorial/table_scene_mug_stereo_textured.pcd --out " + (dir_ / "o").string());
+  EXPECT_EQ(camera.status, 1);
+  EXPECT_EQ(Lines(camera.out), 1u) << camera.out;
+  EXPECT_NE(camera.out.find("VIEWPOINT"), std::string::npos) << camera.out;
 }
 
 TEST_F(PickplaceCommandTest, SegmentLabelsTheMugSceneWithOneObject) {

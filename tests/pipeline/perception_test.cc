@@ -143,6 +143,19 @@ TEST(PerceptionTest, EmptyAndAllNaNCloudsGiveAnEmptyWorld) {
   EXPECT_EQ(n.world.collision_map.stereo_voxel_count(), 0u);
 }
 
+TEST(PerceptionTest, ACloudInTheWrongFrameSaysSo) {
+  // The swap stereo frame with its VIEWPOINT lost: camera-frame points taken as base_link.
+  SensorFrame frame = Simulate(LoadShipped("swap"), 1);
+  frame.stereo.X_base_sensor = Eigen::Isometry3d::Identity() * Eigen::Translation3d(0, 0, -3.0);
+  Perception perception;
+  const auto r = perception.Update(frame);
+  EXPECT_FALSE(r.world.table.has_value());
+  ASSERT_FALSE(r.world.notes.empty());
+  bool says_viewpoint = false;
+  for (const auto& n : r.world.notes) says_viewpoint |= n.find("VIEWPOINT") != std::string::npos;
+  EXPECT_TRUE(says_viewpoint);
+}
+
 TEST(PerceptionTest, InconsistentCloudsAndParametersThrow) {
   Perception perception;
   SensorFrame bad;
