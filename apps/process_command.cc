@@ -65,7 +65,7 @@ std::string WorldJson(const pipeline::PerceptionResult& r, const std::string& so
   for (const auto& pl : r.segmentation.planes) {
     j.BeginObject();
     j.Value("height", pl.height_m);
-    j.Value("points", pl.points);
+    j.Value("samples", pl.samples);
     j.Value("in_table_height_band", pl.in_height_band);
     j.EndObject();
   }

@@ -43,8 +43,8 @@ struct SceneSegmenterParams {
 
 /// Candidate horizontal planes found on the way, for reports and tests.
 struct PlaneCandidate {
-  double height_m;     ///< base_link z
-  std::size_t points;  ///< surface samples (2 x 2 pixel blocks by default) on the plane
+  double height_m;      ///< base_link z
+  std::size_t samples;  ///< surface samples (2 x 2 pixel blocks by default) on the plane
   bool in_height_band;
 };
 

@@ -84,7 +84,7 @@ TEST(PerceptionTest, TheShelfIsNeverTheTableEvenWhenItIsTheLargestPlane) {
   const auto& largest = r.segmentation.planes.front();
   ASSERT_TRUE(r.world.table.has_value());
   EXPECT_NEAR(largest.height_m - r.world.table->height_m, 0.27, 0.01);
-  for (const auto& p : r.segmentation.planes) EXPECT_LE(p.points, largest.points);
+  for (const auto& p : r.segmentation.planes) EXPECT_LE(p.samples, largest.samples);
   ExpectAccurate(r, scene);
 }
 
