@@ -13,6 +13,12 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # pictures
   graphviz
+  # ROS 1 (drivers/ros, optional at build time): rosbag recordings and the live node
+  ros-core libroscpp-dev librosbag-storage-dev libsensor-msgs-dev libstd-msgs-dev
+  libstd-srvs-dev libvisualization-msgs-dev libtrajectory-msgs-dev libtf2-ros-dev libtf2-msgs-dev
+  libpcl-conversions-dev python3-rosmaster
+  # fuzzing (libFuzzer) and the thread sanitizer run
+  clang
 )
 
 SUDO=""
