@@ -13,15 +13,27 @@ double Ms(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
 }
 
-// Points outside the crop box (in base_link) become NaN; organized clouds keep their grid.
-worldmodel::PointCloud Crop(const worldmodel::PointCloud& cloud, const PerceptionParams& p) {
-  worldmodel::PointCloud out = cloud;
+// A cloud cropped to the box of base_link, in one pass: points outside become NaN (organized
+// clouds keep their grid), and the kept points are also returned in base_link for the map.
+struct Cropped {
+  worldmodel::PointCloud cloud;
+  std::vector<Eigen::Vector3d> p_base;
+  std::size_t finite_in = 0;
+};
+
+Cropped Crop(const worldmodel::PointCloud& cloud, const PerceptionParams& p) {
+  Cropped out{cloud, {}, 0};
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (std::size_t i = 0; i < out.size(); ++i) {
-    if (!out.points[i].allFinite()) continue;
-    const Eigen::Vector3d b = out.PointInBase(i);
+  out.p_base.reserve(cloud.size());
+  const Eigen::Isometry3d& X = cloud.X_base_sensor;
+  for (auto& q : out.cloud.points) {
+    if (!q.allFinite()) continue;
+    ++out.finite_in;
+    const Eigen::Vector3d b = X * q.cast<double>();
     if ((b.array() < p.crop_min.array()).any() || (b.array() > p.crop_max.array()).any()) {
-      out.points[i] = Eigen::Vector3f(nan, nan, nan);
+      q = Eigen::Vector3f(nan, nan, nan);
+    } else {
+      out.p_base.push_back(b);
     }
   }
   return out;
@@ -56,25 +68,26 @@ PerceptionResult Perception::Update(const SensorFrame& frame) {
   frame.stereo.Validate();
   if (frame.laser) {
     frame.laser->Validate();
-    last_laser_ = Crop(*frame.laser, params_);
+    Cropped laser = Crop(*frame.laser, params_);
+    last_laser_ = std::move(laser.cloud);
+    last_laser_base_ = std::move(laser.p_base);
   }
-  const worldmodel::PointCloud stereo = Crop(frame.stereo, params_);
+  Cropped stereo = Crop(frame.stereo, params_);
   const auto t1 = Clock::now();
 
   PerceptionResult r{
       worldmodel::WorldModel{{}, {}, {}, worldmodel::CollisionMap(params_.collision_map), {}},
       {},
       {}};
-  r.segmentation = segmentation::SegmentScene(stereo, last_laser_ ? &*last_laser_ : nullptr,
+  r.segmentation = segmentation::SegmentScene(stereo.cloud, last_laser_ ? &*last_laser_ : nullptr,
                                               params_.segmenter, previous_objects_);
   r.world.table = r.segmentation.table;
   r.world.cabinet = r.segmentation.cabinet;
   r.world.objects = r.segmentation.objects;
   r.world.notes = r.segmentation.notes;
-  const std::size_t finite_in = frame.stereo.CountFinite();
-  if (finite_in > 0 && stereo.CountFinite() == 0) {
+  if (stereo.finite_in > 0 && stereo.p_base.empty()) {
     r.world.notes.insert(r.world.notes.begin(),
-                         "all " + std::to_string(finite_in) +
+                         "all " + std::to_string(stereo.finite_in) +
                              " stereo points lie outside the crop box in base_link: is the "
                              "cloud's VIEWPOINT its sensor pose in base_link (a camera-frame "
                              "cloud belongs to `pickplace segment`)?");
@@ -84,20 +97,8 @@ PerceptionResult Perception::Update(const SensorFrame& frame) {
 
   auto& map = r.world.collision_map;
   map.SetKnownObjects(KnownObjectsOf(r.world));
-  std::vector<Eigen::Vector3d> stereo_base;
-  stereo_base.reserve(stereo.size());
-  for (std::size_t i = 0; i < stereo.size(); ++i) {
-    if (stereo.points[i].allFinite()) stereo_base.push_back(stereo.PointInBase(i));
-  }
-  map.SetStereoPoints(stereo_base);
-  if (last_laser_) {
-    std::vector<Eigen::Vector3d> laser_base;
-    laser_base.reserve(last_laser_->size());
-    for (std::size_t i = 0; i < last_laser_->size(); ++i) {
-      if (last_laser_->points[i].allFinite()) laser_base.push_back(last_laser_->PointInBase(i));
-    }
-    map.SetLaserPoints(laser_base, last_laser_->X_base_sensor.translation());
-  }
+  map.SetStereoPoints(stereo.p_base);
+  if (last_laser_) map.SetLaserPoints(last_laser_base_, last_laser_->X_base_sensor.translation());
   const auto t3 = Clock::now();
   previous_objects_ = r.world.objects;
   r.timings = {Ms(t0, t1), Ms(t1, t2), Ms(t2, t3), Ms(t0, t3)};

@@ -55,6 +55,7 @@ class Perception {
   PerceptionParams params_;
   std::vector<worldmodel::ObjectModel> previous_objects_;
   std::optional<worldmodel::PointCloud> last_laser_;
+  std::vector<Eigen::Vector3d> last_laser_base_;  ///< its kept points in base_link
 };
 
 /// The known objects of a world model as the collision map's layer 1: "table", the cabinet

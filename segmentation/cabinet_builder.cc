@@ -70,8 +70,14 @@ std::optional<CabinetModel> BuildCabinet(const worldmodel::TableModel& table,
   const Eigen::Isometry3d X_front_base = X_base_front.inverse();
   std::vector<Eigen::Vector3d> local;
   local.reserve(points_base.size());
+  // Every measurement below looks inside the cabinet's depth, from a fit window below the table to
+  // 2 cm above the top: only those points are kept, which makes the passes over them cheap.
   for (const auto& p : points_base) {
-    if (p.allFinite()) local.push_back(X_front_base * p);
+    if (!p.allFinite()) continue;
+    const Eigen::Vector3d q = X_front_base * p;
+    if (q.x() >= 0.0 && q.x() <= d && q.z() >= -params.fit_window_m && q.z() <= h + 0.02) {
+      local.push_back(q);
+    }
   }
   // The table's left edge in this frame: the table box's extreme along `along`.
   const Eigen::Vector3d table_left_base = table.top.Support(along);

@@ -1,6 +1,7 @@
 #include "segmentation/geometry_2d.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -14,12 +15,51 @@ double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Ve
   return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
 }
 
+// Akl-Toussaint: the points extreme in eight directions span a convex polygon whose strict
+// interior holds no hull vertex, so those points can go before the sort. Usually removes nearly
+// all of a dense cloud's points; the hull is unchanged.
+void DropInteriorPoints(std::vector<Eigen::Vector2d>& points) {
+  if (points.size() < 64) return;
+  // Directions in counter-clockwise order: E, NE, N, NW, W, SW, S, SE.
+  const std::array<Eigen::Vector2d, 8> dirs = {Eigen::Vector2d(1, 0),  Eigen::Vector2d(1, 1),
+                                               Eigen::Vector2d(0, 1),  Eigen::Vector2d(-1, 1),
+                                               Eigen::Vector2d(-1, 0), Eigen::Vector2d(-1, -1),
+                                               Eigen::Vector2d(0, -1), Eigen::Vector2d(1, -1)};
+  std::array<std::size_t, 8> best{};
+  std::array<double, 8> best_value;
+  best_value.fill(-std::numeric_limits<double>::infinity());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    for (int d = 0; d < 8; ++d) {
+      const double v = dirs[d].dot(points[i]);
+      if (v > best_value[d]) {
+        best_value[d] = v;
+        best[d] = i;
+      }
+    }
+  }
+  std::vector<Eigen::Vector2d> poly;
+  for (int d = 0; d < 8; ++d) {
+    const Eigen::Vector2d& p = points[best[d]];
+    if (poly.empty() || p != poly.back()) poly.push_back(p);
+  }
+  while (poly.size() > 1 && poly.back() == poly.front()) poly.pop_back();
+  if (poly.size() < 3) return;
+  const auto strictly_inside = [&poly](const Eigen::Vector2d& p) {
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+      if (Cross(poly[i], poly[(i + 1) % poly.size()], p) <= 0.0) return false;
+    }
+    return true;
+  };
+  points.erase(std::remove_if(points.begin(), points.end(), strictly_inside), points.end());
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector2d> ConvexHull2d(std::vector<Eigen::Vector2d> points) {
   points.erase(std::remove_if(points.begin(), points.end(),
                               [](const Eigen::Vector2d& p) { return !p.allFinite(); }),
                points.end());
+  DropInteriorPoints(points);
   std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
   });

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <set>
 
 #include <Eigen/Eigenvalues>
@@ -182,8 +183,8 @@ SceneSegmentation SegmentScene(const worldmodel::PointCloud& stereo,
 
   // Horizontal planes, largest first, on one set of surface samples; each search masks the
   // previous plane's samples.
-  const SurfaceSamples all_samples = SampleSurface(stereo, seg.sampling);
-  SurfaceSamples samples = all_samples;
+  SurfaceSamples samples = SampleSurface(stereo, seg.sampling);
+  const std::vector<std::uint8_t> all_valid = samples.valid;  // restored after the plane search
   if (std::none_of(samples.valid.begin(), samples.valid.end(), [](std::uint8_t v) { return v; })) {
     out.status = SegmentationStatus::kNoValidPoints;
     out.notes.push_back("no table in view: the stereo cloud has no valid points");
@@ -225,7 +226,8 @@ SceneSegmentation SegmentScene(const worldmodel::PointCloud& stereo,
   out.status = SegmentationStatus::kOk;
   out.table = MakeTableModel(*table, laser, params);
 
-  const SegmentationResult objects = SegmentOnTable(stereo, all_samples, *table, seg);
+  samples.valid = all_valid;
+  const SegmentationResult objects = SegmentOnTable(stereo, samples, *table, seg);
   out.stereo_labels.assign(stereo.size(), kUnassignedLabel);
   for (std::size_t i = 0; i < objects.labels.size(); ++i) {
     if (objects.labels[i] == kTableLabel) out.stereo_labels[i] = kTableLabel;
@@ -309,13 +311,15 @@ SceneSegmentation SegmentScene(const worldmodel::PointCloud& stereo,
     c.model.id = "thing" + std::to_string(next);
     used.insert(c.model.id);
   }
+  std::map<std::uint32_t, std::uint32_t> new_label;  // segmenter label -> stereo label
   for (std::size_t k = 0; k < found.size(); ++k) {
-    for (std::size_t i = 0; i < objects.labels.size(); ++i) {
-      if (objects.labels[i] == found[k].label) {
-        out.stereo_labels[i] = kFirstObjectLabel + static_cast<std::uint32_t>(k);
-      }
-    }
+    new_label[found[k].label] = kFirstObjectLabel + static_cast<std::uint32_t>(k);
     out.objects.push_back(found[k].model);
+  }
+  for (std::size_t i = 0; i < objects.labels.size(); ++i) {
+    if (objects.labels[i] < kFirstObjectLabel) continue;
+    const auto it = new_label.find(objects.labels[i]);
+    if (it != new_label.end()) out.stereo_labels[i] = it->second;
   }
   out.elapsed_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

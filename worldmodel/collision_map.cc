@@ -3,9 +3,11 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <stdexcept>
 #include <unordered_set>
 
@@ -96,6 +98,74 @@ class VoxelSet {
   std::unordered_set<std::uint64_t> keys_;
 };
 
+// Axis-aligned bounds of each known object grown by a margin: a cheap first test before the
+// signed distance.
+std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> GrownBounds(
+    const std::vector<KnownObject>& known, double margin) {
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> bounds;
+  for (const auto& k : known) {
+    const OrientedBox b = BoundingBox(k.shape);
+    const Eigen::Vector3d e =
+        b.pose().linear().cwiseAbs() * b.half_extents() + Eigen::Vector3d::Constant(margin);
+    bounds.emplace_back(b.center() - e, b.center() + e);
+  }
+  return bounds;
+}
+
+/// A dense bit grid over the bounding box of a voxel set's cells, for the many neighbourhood
+/// queries of the laser layer (a hash lookup per neighbour cell costs ten times more).
+class DenseVoxelBits {
+ public:
+  explicit DenseVoxelBits(const VoxelSet& set) : voxel_(set.voxel()) {
+    if (set.size() == 0) return;
+    lo_ = Eigen::Vector3i::Constant(std::numeric_limits<int>::max());
+    Eigen::Vector3i hi = Eigen::Vector3i::Constant(std::numeric_limits<int>::min());
+    for (const auto k : set.keys()) {
+      const Eigen::Vector3i i = Unpack(k);
+      lo_ = lo_.cwiseMin(i);
+      hi = hi.cwiseMax(i);
+    }
+    dims_ = hi - lo_ + Eigen::Vector3i::Ones();
+    bits_.assign((static_cast<std::size_t>(dims_.x()) * dims_.y() * dims_.z() + 63) / 64, 0);
+    for (const auto k : set.keys()) {
+      const std::size_t b = Bit(Unpack(k) - lo_);
+      bits_[b / 64] |= std::uint64_t{1} << (b % 64);
+    }
+  }
+
+  /// True when a cell's centre lies within `reach` of c in every axis (the max-norm).
+  bool AnyWithin(const Eigen::Vector3d& c, double reach) const {
+    if (bits_.empty()) return false;
+    Eigen::Vector3i a, b;
+    for (int d = 0; d < 3; ++d) {
+      a[d] = std::max(lo_[d], static_cast<int>(std::floor((c[d] - reach) / voxel_)));
+      b[d] = std::min(lo_[d] + dims_[d] - 1, static_cast<int>(std::floor((c[d] + reach) / voxel_)));
+      if (a[d] > b[d]) return false;
+    }
+    for (int x = a.x(); x <= b.x(); ++x) {
+      for (int y = a.y(); y <= b.y(); ++y) {
+        for (int z = a.z(); z <= b.z(); ++z) {
+          const Eigen::Vector3i i(x, y, z);
+          const std::size_t bit = Bit(i - lo_);
+          if (!((bits_[bit / 64] >> (bit % 64)) & 1)) continue;
+          const Eigen::Vector3d centre = (i.cast<double>().array() + 0.5).matrix() * voxel_;
+          if (((centre - c).cwiseAbs().array() <= reach).all()) return true;
+        }
+      }
+    }
+    return false;
+  }
+
+ private:
+  std::size_t Bit(const Eigen::Vector3i& r) const {
+    return (static_cast<std::size_t>(r.x()) * dims_.y() + r.y()) * dims_.z() + r.z();
+  }
+  double voxel_;
+  Eigen::Vector3i lo_ = Eigen::Vector3i::Zero();
+  Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
+  std::vector<std::uint64_t> bits_;
+};
+
 double PointCubeDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& centre, double half) {
   return ((p - centre).cwiseAbs().array() - half).max(0.0).matrix().norm();
 }
@@ -155,14 +225,7 @@ const KnownObject* CollisionMap::FindKnownObject(const std::string& id) const {
 
 void CollisionMap::SetStereoPoints(const std::vector<Eigen::Vector3d>& p_base) {
   impl_->stereo.clear();
-  // Axis-aligned bounds of each known object grown by the margin: a cheap first test.
-  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> bounds;
-  for (const auto& k : known_) {
-    const OrientedBox b = BoundingBox(k.shape);
-    const Eigen::Vector3d e = b.pose().linear().cwiseAbs() * b.half_extents() +
-                              Eigen::Vector3d::Constant(params_.known_object_margin_m);
-    bounds.emplace_back(b.center() - e, b.center() + e);
-  }
+  const auto bounds = GrownBounds(known_, params_.known_object_margin_m);
   for (const auto& p : p_base) {
     if (!InRange(p, params_.stereo_voxel_m)) continue;
     bool known = false;
@@ -188,45 +251,48 @@ void CollisionMap::SetLaserPoints(const std::vector<Eigen::Vector3d>& p_base,
   impl_->laser.clear();
   // Each update rebuilds layer 3 from one sweep, so the returns are inserted as occupied cells
   // without carving free space along their rays: carving only matters for a map that persists
-  // across sweeps, and it costs about 100 ms per sweep here.
+  // across sweeps, and it costs about 100 ms per sweep here. A sweep has about ten returns per
+  // cell, so the cells are found first and each is tested once.
   const double range2 = params_.laser_max_range_m * params_.laser_max_range_m;
+  std::vector<octomap::OcTreeKey> cells;
+  std::unordered_set<std::uint64_t> seen;
+  seen.reserve(p_base.size() / 4);
   for (const auto& p : p_base) {
     if (!InRange(p, params_.laser_resolution_m) ||
         (p - sensor_origin_base).squaredNorm() > range2) {
       continue;
     }
     octomap::OcTreeKey key;
-    if (tree.coordToKeyChecked(p.x(), p.y(), p.z(), key)) tree.updateNode(key, true, true);
+    if (!tree.coordToKeyChecked(p.x(), p.y(), p.z(), key)) continue;
+    const std::uint64_t packed =
+        (std::uint64_t{key[0]} << 32) | (std::uint64_t{key[1]} << 16) | std::uint64_t{key[2]};
+    if (seen.insert(packed).second) cells.push_back(key);
   }
-  tree.updateInnerOccupancy();
-  tree.expand();  // every leaf at full resolution, so cells can be dropped one by one
 
-  const double res = params_.laser_resolution_m;
-  const double half = 0.5 * res;
-  // The kept cells go into a fresh tree (deleting leaves of an expanded tree trips an assertion in
-  // OctoMap 1.9's deleteNodeRecurs); layer 3 holds occupied cells only.
-  octomap::OcTree kept(res);
-  for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it) {
-    if (!tree.isNodeOccupied(*it)) continue;
-    const Eigen::Vector3d c(it.getX(), it.getY(), it.getZ());
-    // The stereo layer covers this cell when a stereo voxel lies in it or touches it: the two
-    // sensors disagree by about a centimetre, and OctoMap bins in float, so a surface both see may
-    // fall into neighbouring cells of the two grids.
-    const double reach = half + params_.stereo_voxel_m;
-    const Eigen::Vector3d lo = c.array() - reach, hi = c.array() + reach;
-    bool covered = impl_->stereo.AnyIn(lo, hi, [&](const Eigen::Vector3d& v) {
-      return ((v - c).cwiseAbs().array() <= reach).all();
-    });
+  const double half = 0.5 * params_.laser_resolution_m;
+  // The stereo layer covers a cell when a stereo voxel lies in it or touches it: the two sensors
+  // disagree by about a centimetre, and OctoMap bins in float, so a surface both see may fall into
+  // neighbouring cells of the two grids. Touching counts: the two grids' centres are often exactly
+  // `reach` apart, so the comparison gets a rounding allowance.
+  const double reach = half + params_.stereo_voxel_m + 1e-9;
+  const DenseVoxelBits stereo_bits(impl_->stereo);
+  const auto bounds = GrownBounds(known_, params_.laser_known_margin_m);
+  for (const auto& key : cells) {
+    const Eigen::Vector3d c(tree.keyToCoord(key[0]), tree.keyToCoord(key[1]),
+                            tree.keyToCoord(key[2]));
+    bool covered = stereo_bits.AnyWithin(c, reach);
     for (std::size_t k = 0; !covered && k < known_.size(); ++k) {
+      const auto& [lo, hi] = bounds[k];
+      if ((c.array() < lo.array()).any() || (c.array() > hi.array()).any()) continue;
       covered = SignedDistance(known_[k].shape, c) <= params_.laser_known_margin_m;
     }
     if (!covered) {
       impl_->laser.Insert(c);
-      kept.setNodeValue(it.getKey(), kept.getClampingThresMaxLog());
+      tree.setNodeValue(key, tree.getClampingThresMaxLog(), /*lazy_eval=*/true);
     }
   }
-  kept.prune();
-  tree.swapContent(kept);
+  tree.updateInnerOccupancy();
+  tree.prune();
 }
 
 std::size_t CollisionMap::stereo_voxel_count() const { return impl_->stereo.size(); }

@@ -1,5 +1,6 @@
 #include "segmentation/geometry_2d.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -23,6 +24,51 @@ TEST(ConvexHull2dTest, DegenerateInputs) {
   EXPECT_EQ(ConvexHull2d({{1, 1}, {1, 1}}).size(), 1u);
   EXPECT_EQ(ConvexHull2d({{0, 0}, {1, 1}}).size(), 2u);
   EXPECT_EQ(ConvexHull2d({{0, 0}, {NAN, 1}, {1, 0}, {0, 1}}).size(), 3u);
+}
+
+// Large inputs go through the interior-point prefilter; the hull must be exactly the points no
+// other pair of points' edge has strictly outside (brute force over candidate vertices).
+TEST(ConvexHull2dTest, LargeInputsMatchBruteForceHullVertices) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    Points pts;
+    const int n = 200 + 300 * trial;
+    for (int i = 0; i < n; ++i) {
+      // Squares, discs and grids (many collinear and duplicate points).
+      if (trial % 3 == 0)
+        pts.emplace_back(u(rng), 0.3 * u(rng));
+      else if (trial % 3 == 1)
+        pts.emplace_back(std::round(10 * u(rng)) / 10, std::round(10 * u(rng)) / 10);
+      else {
+        const double a = M_PI * u(rng), r = std::sqrt(std::abs(u(rng)));
+        pts.emplace_back(r * std::cos(a), r * std::sin(a));
+      }
+    }
+    const Points hull = ConvexHull2d(pts);
+    ASSERT_GE(hull.size(), 3u);
+    // Every point inside or on the hull; the hull counter-clockwise and strictly convex.
+    for (const auto& p : pts) EXPECT_TRUE(InConvexPolygon(hull, p, 1e-12));
+    for (std::size_t i = 0; i < hull.size(); ++i) {
+      const auto& a = hull[i];
+      const auto& b = hull[(i + 1) % hull.size()];
+      const auto& c = hull[(i + 2) % hull.size()];
+      EXPECT_GT((b - a).x() * (c - b).y() - (b - a).y() * (c - b).x(), 0.0);
+    }
+    // Each hull vertex is an input point, and each input point that is a strict vertex of the
+    // hull of all points (some direction makes it the unique maximum) appears in the hull.
+    for (const auto& v : hull) {
+      EXPECT_NE(std::find(pts.begin(), pts.end(), v), pts.end());
+    }
+    for (int d = 0; d < 64; ++d) {
+      const double a = 2 * M_PI * (d + 0.37) / 64;
+      const Eigen::Vector2d dir(std::cos(a), std::sin(a));
+      const auto best =
+          *std::max_element(pts.begin(), pts.end(),
+                            [&](const auto& x, const auto& y) { return dir.dot(x) < dir.dot(y); });
+      EXPECT_NE(std::find(hull.begin(), hull.end(), best), hull.end()) << "trial " << trial;
+    }
+  }
 }
 
 TEST(InConvexPolygonTest, AgreesWithHalfPlaneTestsOnRandomPoints) {

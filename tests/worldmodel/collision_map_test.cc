@@ -2,6 +2,8 @@
 
 #include <filesystem>
 #include <random>
+#include <set>
+#include <tuple>
 
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
@@ -54,6 +56,47 @@ TEST(CollisionMapTest, LaserLayerDropsCellsTheStereoOrAKnownObjectCovers) {
   ASSERT_GT(map.laser_cell_count(), 50u);
   for (const auto& c : map.LaserCellCentres()) {
     EXPECT_LT(std::abs(c.z()), 0.02) << c.transpose();  // only the floor is left
+  }
+}
+
+// The laser layer against a brute-force statement of its rule: a cell hit by a return stays
+// unless a stereo voxel centre lies within half a laser cell plus a stereo voxel of its centre
+// (max-norm) or a known object lies within the laser margin of it.
+TEST(CollisionMapTest, LaserLayerMatchesBruteForceRule) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  const std::vector<KnownObject> known = Known();
+  for (int trial = 0; trial < 5; ++trial) {
+    CollisionMap map;
+    map.SetKnownObjects(known);
+    std::vector<Eigen::Vector3d> stereo, laser;
+    for (int i = 0; i < 400; ++i) stereo.emplace_back(0.9 + u(rng), u(rng), 0.9 + u(rng));
+    for (int i = 0; i < 3000; ++i) laser.emplace_back(0.9 + u(rng), u(rng), 0.9 + u(rng));
+    map.SetStereoPoints(stereo);
+    map.SetLaserPoints(laser, {0.05, 0, 1.0});
+
+    const double res = map.params().laser_resolution_m, sv = map.params().stereo_voxel_m;
+    const auto stereo_centres = map.StereoVoxelCentres();
+    std::set<std::tuple<long, long, long>> expected;
+    for (const auto& p : laser) {
+      const Eigen::Vector3d idx = (p / res).array().floor();
+      const Eigen::Vector3d c = (idx.array() + 0.5) * res;
+      bool covered = false;
+      for (const auto& v : stereo_centres) {
+        covered = covered || ((v - c).cwiseAbs().array() <= 0.5 * res + sv + 1e-9).all();
+      }
+      for (const auto& k : known) {
+        covered = covered || SignedDistance(k.shape, c) <= map.params().laser_known_margin_m;
+      }
+      if (!covered) expected.emplace(long(idx.x()), long(idx.y()), long(idx.z()));
+    }
+    std::set<std::tuple<long, long, long>> got;
+    for (const auto& c : map.LaserCellCentres()) {
+      const Eigen::Vector3d idx = (c / res).array().floor();
+      got.emplace(long(idx.x()), long(idx.y()), long(idx.z()));
+    }
+    EXPECT_EQ(got, expected) << "trial " << trial;
+    EXPECT_GT(expected.size(), 100u);
   }
 }
 
