@@ -1,0 +1,282 @@
+#include "planning/hpn/hpn.h"
+
+#include <chrono>
+#include <set>
+#include <utility>
+
+namespace pickplace::planning::hpn {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// The fluents of `goal` that do not hold in `world`, as "A, B".
+std::string Unsatisfied(const Goal& goal, const World& world) {
+  std::string text;
+  for (const Fluent& fluent : goal.fluents()) {
+    if (fluent.Holds(world)) continue;
+    if (!text.empty()) text += ", ";
+    text += fluent.Name();
+  }
+  return text;
+}
+
+std::string Join(const std::vector<Fluent>& fluents) {
+  std::string text;
+  for (const Fluent& fluent : fluents) {
+    if (!text.empty()) text += ", ";
+    text += fluent.Name();
+  }
+  return text;
+}
+
+std::string StepText(const OperatorInstance& step) {
+  return step.Label() + "@" + std::to_string(step.level);
+}
+
+}  // namespace
+
+const char* HpnStatusName(HpnStatus status) {
+  switch (status) {
+    case HpnStatus::kSuccess:
+      return "success";
+    case HpnStatus::kNoPlan:
+      return "no plan";
+    case HpnStatus::kSearchLimit:
+      return "search limit";
+    case HpnStatus::kReplanLimit:
+      return "replan limit";
+    case HpnStatus::kDepthLimit:
+      return "depth limit";
+  }
+  return "unknown";
+}
+
+const char* ProgressKindName(ProgressKind kind) {
+  switch (kind) {
+    case ProgressKind::kPlanning:
+      return "planning";
+    case ProgressKind::kPlanned:
+      return "planned";
+    case ProgressKind::kNoPlan:
+      return "no plan";
+    case ProgressKind::kRefining:
+      return "refining";
+    case ProgressKind::kExecuting:
+      return "executing";
+    case ProgressKind::kExecuted:
+      return "executed";
+    case ProgressKind::kSkipped:
+      return "skipped";
+    case ProgressKind::kReplanning:
+      return "replanning";
+    case ProgressKind::kAchieved:
+      return "achieved";
+  }
+  return "unknown";
+}
+
+// kFailed: this goal could not be achieved, the caller may replan. kFatal: the run ends.
+struct Hpn::Outcome {
+  enum class Kind { kAchieved, kFailed, kFatal };
+  Kind kind = Kind::kAchieved;
+  HpnStatus status = HpnStatus::kSuccess;
+  std::string reason;
+};
+
+Hpn::Hpn(const Domain& domain, HpnParams params) : domain_(domain), params_(std::move(params)) {}
+
+Hpn::~Hpn() = default;
+
+void Hpn::Emit(ProgressKind kind, int depth, const Abstraction& abstraction, const Goal& goal,
+               std::string step, std::string detail, int tree_node) const {
+  if (!callback_) return;
+  ProgressEvent event;
+  event.kind = kind;
+  event.depth = depth;
+  event.abstraction = abstraction.Describe();
+  event.goal = goal.Name();
+  event.step = std::move(step);
+  event.detail = std::move(detail);
+  event.tree_node = tree_node;
+  callback_(event);
+}
+
+HpnResult Hpn::Run(const Goal& goal, Executor& executor) {
+  const Clock::time_point start = Clock::now();
+  HpnResult result;
+  result.tree = PlanTree(goal.Name());
+  executor_ = &executor;
+  result_ = &result;
+  cache_ = std::make_unique<PlanningCache>();
+  const Outcome outcome = Achieve(goal, Abstraction(), 0, 0);
+  result.success = outcome.kind == Outcome::Kind::kAchieved;
+  result.status = result.success ? HpnStatus::kSuccess : outcome.status;
+  result.reason = outcome.reason;
+  result.stats.primitives = static_cast<int>(result.executed.size());
+  result.stats.replans = static_cast<int>(result.replans.size());
+  result.stats.total_time_s = SecondsSince(start);
+  executor_ = nullptr;
+  result_ = nullptr;
+  cache_.reset();
+  return result;
+}
+
+Hpn::Outcome Hpn::Achieve(const Goal& goal, const Abstraction& abstraction, int depth,
+                          int tree_parent) {
+  HpnResult& run = *result_;
+  PlanTree& tree = run.tree;
+  if (depth > params_.max_depth) {
+    return {Outcome::Kind::kFatal, HpnStatus::kDepthLimit,
+            "refinement deeper than " + std::to_string(params_.max_depth) + " levels for " +
+                goal.Name()};
+  }
+  std::set<std::string> excluded;
+  for (int attempt = 0;; ++attempt) {
+    Emit(ProgressKind::kPlanning, depth, abstraction, goal, {}, {}, tree_parent);
+    const SearchResult search = SearchPlan(domain_, executor_->CurrentWorld(), goal, abstraction,
+                                           params_.search, cache_.get(), excluded);
+    run.stats.search.Add(search.stats);
+    if (static_cast<int>(run.stats.by_depth.size()) <= depth) run.stats.by_depth.resize(depth + 1);
+    run.stats.by_depth[depth].Add(search.stats);
+    if (search.status != SearchStatus::kSolved) {
+      Emit(ProgressKind::kNoPlan, depth, abstraction, goal, {}, search.message, tree_parent);
+      return {Outcome::Kind::kFailed,
+              search.status == SearchStatus::kLimitReached ? HpnStatus::kSearchLimit
+                                                           : HpnStatus::kNoPlan,
+              search.message};
+    }
+    const Plan& plan = search.plan;
+    const std::size_t n = plan.steps.size();
+    std::vector<int> ids(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const PlanStep& step = plan.steps[k];
+      PlanTreeNode node;
+      node.attempt = attempt;
+      node.op = step.instance->Label();
+      node.level = step.instance->level;
+      node.max_level = step.instance->op->max_level;
+      node.primitive = step.instance->IsPrimitive();
+      node.goal = Join(step.achieves);
+      node.pre_image = step.pre_image.Name();
+      node.abstraction = abstraction.Describe();
+      ids[k] = tree.AddStep(tree_parent, std::move(node));
+      tree.Record(ids[k], PlanTreeEventKind::kPlanned);
+    }
+    Emit(ProgressKind::kPlanned, depth, abstraction, goal, {}, plan.Describe(), tree_parent);
+
+    // Execution with monitoring. Steps are numbered 1..n; step k goes from g_{k-1} to g_k.
+    std::size_t last_step = 0;  // the last step attempted, 0 for none
+    int no_progress = 0;
+    std::string replan_reason;
+    int replan_node = tree_parent;
+    while (true) {
+      const World& world = executor_->CurrentWorld();
+      long in = -1;  // the last pre-image the world is in
+      for (long i = static_cast<long>(n); i >= 0; --i) {
+        if (cache_->Holds(plan.PreImage(static_cast<std::size_t>(i)), world)) {
+          in = i;
+          break;
+        }
+      }
+      const std::string after =
+          last_step > 0 ? " after " + StepText(*plan.steps[last_step - 1].instance) : "";
+      if (in < 0) {
+        const Goal& expected = plan.PreImage(last_step);
+        replan_reason = "the world is in no pre-image of the plan" + after +
+                        " (unsatisfied: " + Unsatisfied(expected, world) + ")";
+        replan_node = last_step > 0 ? ids[last_step - 1] : tree_parent;
+        break;
+      }
+      if (last_step > 0 && static_cast<std::size_t>(in) < last_step) {
+        if (++no_progress > params_.max_retries_without_progress) {
+          replan_reason = StepText(*plan.steps[last_step - 1].instance) +
+                          " did not achieve its result (unsatisfied: " +
+                          Unsatisfied(plan.PreImage(last_step), world) + ")";
+          replan_node = ids[last_step - 1];
+          break;
+        }
+      } else {
+        no_progress = 0;
+      }
+      // Steps between the last one attempted and where the world is now are not needed.
+      for (std::size_t k = last_step + 1; k <= static_cast<std::size_t>(in); ++k) {
+        const PlanTreeNode& node = tree.node(ids[k - 1]);
+        if (node.executed || node.refined || node.skipped) continue;
+        tree.Record(ids[k - 1], PlanTreeEventKind::kSkipped);
+        ++run.stats.skipped;
+        Emit(ProgressKind::kSkipped, depth, abstraction, goal,
+             StepText(*plan.steps[k - 1].instance), "its result already holds", ids[k - 1]);
+      }
+      if (static_cast<std::size_t>(in) == n) {
+        Emit(ProgressKind::kAchieved, depth, abstraction, goal, {}, {}, tree_parent);
+        return {};
+      }
+      const std::size_t k = static_cast<std::size_t>(in) + 1;
+      const PlanStep& step = plan.steps[k - 1];
+      const OperatorInstance& instance = *step.instance;
+      const int node = ids[k - 1];
+      if (instance.IsExecutable()) {
+        const Primitive primitive = instance.MakePrimitive();
+        Emit(ProgressKind::kExecuting, depth, abstraction, goal, StepText(instance),
+             primitive.Describe(), node);
+        const Clock::time_point start = Clock::now();
+        ExecutionResult executed = executor_->Execute(primitive);
+        run.stats.execution_time_s += SecondsSince(start);
+        cache_->Clear();  // the world has changed
+        tree.Record(node, PlanTreeEventKind::kExecuted, primitive.Describe());
+        if (!executed.success) tree.Record(node, PlanTreeEventKind::kFailed, executed.message);
+        Emit(ProgressKind::kExecuted, depth, abstraction, goal, StepText(instance),
+             (executed.success ? "ok" : "failed") +
+                 (executed.message.empty() ? std::string() : ": " + executed.message),
+             node);
+        run.executed.push_back(ExecutedPrimitive{primitive, std::move(executed), node, depth});
+      } else if (!instance.AtMaxLevel()) {
+        tree.Record(node, PlanTreeEventKind::kRefined);
+        ++run.stats.refinements;
+        Emit(ProgressKind::kRefining, depth, abstraction, goal, StepText(instance),
+             "at level " + std::to_string(instance.level + 1), node);
+        const std::size_t executed_before = run.executed.size();
+        const Outcome sub =
+            Achieve(step.post, abstraction.Next(instance.Name(), instance.level), depth + 1, node);
+        if (sub.kind == Outcome::Kind::kFatal) return sub;
+        if (sub.kind == Outcome::Kind::kFailed) {
+          tree.Record(node, PlanTreeEventKind::kFailed, sub.reason);
+          // Refining the step failed in the very world it was planned in: it cannot be done from
+          // here (e.g. its suggestor's candidate fails deeper), so the replan must not use it
+          // again. After the world has changed, the same step may well work.
+          if (run.executed.size() == executed_before) excluded.insert(instance.Label());
+          replan_reason = "refining " + StepText(instance) + " failed: " + sub.reason;
+          replan_node = node;
+          last_step = k;
+          break;
+        }
+      }
+      // An abstract step at its deepest level has nothing to do: its result follows from its
+      // preconditions, and the monitor sees whether it did.
+      last_step = k;
+    }
+
+    // Replan at this level.
+    for (std::size_t k = last_step + 1; k <= n; ++k) {
+      const PlanTreeNode& node = tree.node(ids[k - 1]);
+      if (!node.executed && !node.refined && !node.skipped) tree.MarkAbandoned(ids[k - 1]);
+    }
+    if (static_cast<int>(run.replans.size()) >= params_.max_replans) {
+      tree.Record(replan_node, PlanTreeEventKind::kFailed,
+                  "replan limit reached: " + replan_reason);
+      return {Outcome::Kind::kFatal, HpnStatus::kReplanLimit,
+              "replan limit (" + std::to_string(params_.max_replans) + ") reached at depth " +
+                  std::to_string(depth) + " for " + goal.Name() + ": " + replan_reason};
+    }
+    tree.Record(replan_node, PlanTreeEventKind::kReplanned, replan_reason);
+    run.replans.push_back(
+        ReplanRecord{depth, goal.Name(), abstraction.Describe(), replan_reason, replan_node});
+    Emit(ProgressKind::kReplanning, depth, abstraction, goal, {}, replan_reason, replan_node);
+  }
+}
+
+}  // namespace pickplace::planning::hpn
