@@ -29,6 +29,13 @@ find_package(PCL 1.12 REQUIRED COMPONENTS common io)
 find_package(Threads REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 
+# ROS 1 is optional (DESIGN.md section 2): drivers/ros and the live/sim-node commands.
+include(drivers/ros/ros1.cmake)
+option(PICKPLACE_WITH_ROS "Build drivers/ros (rosbags, the live node)" ${PICKPLACE_ROS1_FOUND})
+if(PICKPLACE_WITH_ROS AND NOT PICKPLACE_ROS1_FOUND)
+  message(FATAL_ERROR "PICKPLACE_WITH_ROS is ON but ROS 1 is missing: ${PICKPLACE_ROS1_MISSING}")
+endif()
+
 if(PICKPLACE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -41,6 +48,7 @@ set(PICKPLACE_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 add_subdirectory(worldmodel)
 add_subdirectory(segmentation)
 add_subdirectory(pipeline)
+add_subdirectory(planning)
 add_subdirectory(drivers)
 add_subdirectory(apps)
 

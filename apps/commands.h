@@ -11,6 +11,10 @@ int RunSimulate(const std::vector<std::string>& args);
 int RunCheckScene(const std::vector<std::string>& args);
 int RunProcess(const std::vector<std::string>& args);
 int RunSegment(const std::vector<std::string>& args);
+int RunPlanMotion(const std::vector<std::string>& args);
+/// ROS 1 nodes (built with PICKPLACE_WITH_ROS): the live perception node and the simulator node.
+int RunLive(const std::vector<std::string>& args);
+int RunSimNode(const std::vector<std::string>& args);
 
 /// The shipped default scene (datasets/scenes/swap.yaml of the source tree).
 std::string DefaultScenePath();

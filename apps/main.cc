@@ -23,6 +23,14 @@ const Command kCommands[] = {
      pickplace::apps::RunProcess},
     {"segment", "label a cloud's points: table, objects", pickplace::apps::RunSegment},
     {"check-scene", "validate a scene file and summarise it", pickplace::apps::RunCheckScene},
+    {"plan-motion", "plan one pick or place motion in a scene; write motion.json and motion.png",
+     pickplace::apps::RunPlanMotion},
+#ifdef PICKPLACE_WITH_ROS
+    {"live", "ROS node: keep the world model and collision map up to date from the PR2's sensors",
+     pickplace::apps::RunLive},
+    {"sim-node", "ROS node: the simulated PR2 (sensor topics, tf, arm and head controllers)",
+     pickplace::apps::RunSimNode},
+#endif
 };
 
 void PrintUsage(std::ostream& out) {

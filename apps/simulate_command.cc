@@ -12,6 +12,9 @@
 #include "drivers/pictures/cloud_image.h"
 #include "drivers/sim/simulated_pr2.h"
 #include "worldmodel/scene_yaml.h"
+#ifdef PICKPLACE_WITH_ROS
+#include "drivers/ros/bag_recording.h"
+#endif
 
 namespace pickplace::apps {
 namespace {
@@ -70,6 +73,11 @@ int RunSimulate(const std::vector<std::string>& args) {
   p.AddOption("scene", "FILE", "scene file", DefaultScenePath());
   p.AddOption("out", "DIR", "recording folder to write (created)", "out/swap");
   p.AddOption("seed", "N", "seed of the sensor noise", "1");
+  p.AddOption("bag", "FILE", "also write the capture as a rosbag (PR2 topics, tf; needs ROS)");
+  p.AddOption("bag-laser", "scans|cloud|both",
+              "laser in the bag: /tilt_scan lines, the assembled sweep, or both", "scans");
+  p.AddOption("laser-cloud-topic", "TOPIC", "topic of the assembled sweep in the bag",
+              "/tilt_scan_cloud");
   p.AddFlag("quiet", "print nothing but errors");
   p.Parse(args);
   if (p.help_requested()) {
@@ -81,9 +89,14 @@ int RunSimulate(const std::vector<std::string>& args) {
   const std::uint64_t seed = p.GetUint("seed");
   const bool quiet = p.Flag("quiet");
 
+#ifndef PICKPLACE_WITH_ROS
+  if (p.Has("bag")) throw std::runtime_error("--bag: this pickplace was built without ROS");
+#endif
+
   const auto t0 = std::chrono::steady_clock::now();
   worldmodel::Scene scene = worldmodel::LoadScene(scene_path);
   drivers::sim::SimulatedPr2 robot(scene, drivers::sim::SensorSimParams{}, seed);
+  [[maybe_unused]] const double sweep_start_s = robot.now_s();  // the bag's first scan time
   if (!quiet) std::cerr << "simulate: tilting-laser sweep ...\n";
   SimulatedCloud laser = robot.CaptureLaserSweep();
   if (!quiet) std::cerr << "simulate: narrow-stereo frame ...\n";
@@ -99,6 +112,18 @@ int RunSimulate(const std::vector<std::string>& args) {
   drivers::WriteRecording(out.string(), {frame}, "scene.yaml", seed);
   worldmodel::SaveScene(scene, (out / "scene.yaml").string());
   drivers::WriteCameraPicture(stereo.cloud, (out / "stereo.png").string());
+  std::size_t bag_messages = 0;
+#ifdef PICKPLACE_WITH_ROS
+  if (p.Has("bag")) {
+    if (!quiet) std::cerr << "simulate: writing " << p.Get("bag") << " ...\n";
+    drivers::ros1::BagTopics topics;
+    topics.laser_cloud = p.Get("laser-cloud-topic");
+    drivers::ros1::SimulatedCapture capture{stereo.cloud, laser.cloud, sweep_start_s,
+                                            robot.params().laser, frame.joints};
+    bag_messages = drivers::ros1::WriteSimulatedBag(
+        p.Get("bag"), capture, drivers::ros1::ParseBagLaser(p.Get("bag-laser")), topics);
+  }
+#endif
   const auto t2 = std::chrono::steady_clock::now();
 
   const auto& solids = robot.raycaster().solids();
@@ -129,6 +154,10 @@ int RunSimulate(const std::vector<std::string>& args) {
   WriteObjects(j, ls);
   j.EndObject();
   j.Value("bytes", static_cast<long long>(bytes));
+  if (p.Has("bag")) {
+    j.Value("bag", p.Get("bag"));
+    j.Value("bag_messages", bag_messages);
+  }
   j.Value("simulate_s", sim_s);
   j.Value("write_s", write_s);
   j.EndObject();
@@ -151,6 +180,10 @@ int RunSimulate(const std::vector<std::string>& args) {
         "wrote %s: stereo.pcd laser.pcd scene.yaml manifest.yaml stereo.png report.json "
         "(%.2f MB) in %.2f s (simulation %.2f s)\n",
         out.string().c_str(), bytes / 1e6, sim_s + write_s, sim_s);
+    if (p.Has("bag")) {
+      std::printf("wrote %s: %zu messages (%.2f MB)\n", p.Get("bag").c_str(), bag_messages,
+                  fs::file_size(p.Get("bag")) / 1e6);
+    }
   }
   return 0;
 }

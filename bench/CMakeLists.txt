@@ -32,3 +32,28 @@ add_executable(perception_bench perception_bench.cc)
 target_link_libraries(perception_bench PRIVATE pickplace::pipeline pickplace::drivers benchmark::benchmark)
 target_compile_definitions(perception_bench PRIVATE PICKPLACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 pickplace_warnings(perception_bench)
+
+# ik_bench: the PR2 right arm's analytic IK against KDL's joint-limited Newton-Raphson solver on
+# the same 10,000 random reachable poses; a plain program that prints the table.
+find_package(orocos_kdl REQUIRED)
+add_executable(ik_bench ik_bench.cc)
+target_link_libraries(ik_bench PRIVATE pickplace::motion ${orocos_kdl_LIBRARIES})
+pickplace_warnings(ik_bench)
+
+# collision_bench: the motion collision checker against FCL 0.7 (spheres vs boxes, cylinders, stereo
+# voxel boxes and an fcl::OcTree) on the swap scene's perceived collision map; prints the table.
+add_executable(collision_bench collision_bench.cc)
+target_link_libraries(collision_bench
+  PRIVATE pickplace::motion pickplace::pipeline pickplace::drivers fcl octomap octomath)
+target_compile_definitions(collision_bench PRIVATE PICKPLACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+pickplace_warnings(collision_bench)
+
+# live_bench: `pickplace live` against `pickplace sim-node` at the PR2's sensor rates, live pinned
+# to one core: latency cloud -> collision map and whether it keeps up. Only with ROS.
+if(PICKPLACE_WITH_ROS AND PICKPLACE_ROSCORE)
+  add_executable(live_bench live_bench.cc)
+  target_compile_definitions(live_bench PRIVATE
+    PICKPLACE_BIN="$<TARGET_FILE:pickplace>" PICKPLACE_ROSCORE="${PICKPLACE_ROSCORE}")
+  add_dependencies(live_bench pickplace)
+  pickplace_warnings(live_bench)
+endif()

@@ -17,3 +17,7 @@ target_link_libraries(pickplace_drivers
   PUBLIC pickplace::worldmodel pickplace::pipeline
   PRIVATE ${PCL_LIBRARIES} ${OpenCV_LIBS} yaml-cpp Threads::Threads)
 pickplace_warnings(pickplace_drivers)
+
+if(PICKPLACE_WITH_ROS)
+  add_subdirectory(ros)
+endif()

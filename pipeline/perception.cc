@@ -47,22 +47,6 @@ Perception::Perception(PerceptionParams params) : params_(std::move(params)) {
   }
 }
 
-std::vector<worldmodel::KnownObject> KnownObjectsOf(const worldmodel::WorldModel& world) {
-  std::vector<worldmodel::KnownObject> known;
-  if (world.table) {
-    known.push_back({"table", worldmodel::KnownKind::kTable, world.table->top, false});
-  }
-  if (world.cabinet) {
-    for (const auto& part : world.cabinet->parts) {
-      known.push_back({part.id, worldmodel::KnownKind::kCabinet, part.box, false});
-    }
-  }
-  for (const auto& o : world.objects) {
-    known.push_back({o.id, worldmodel::KnownKind::kObject, o.shape(), o.movable});
-  }
-  return known;
-}
-
 PerceptionResult Perception::Update(const SensorFrame& frame) {
   const auto t0 = Clock::now();
   frame.stereo.Validate();
@@ -96,7 +80,7 @@ PerceptionResult Perception::Update(const SensorFrame& frame) {
   const auto t2 = Clock::now();
 
   auto& map = r.world.collision_map;
-  map.SetKnownObjects(KnownObjectsOf(r.world));
+  map.SetKnownObjects(worldmodel::KnownObjectsOf(r.world));
   map.SetStereoPoints(stereo.p_base);
   if (last_laser_) map.SetLaserPoints(last_laser_base_, last_laser_->X_base_sensor.translation());
   const auto t3 = Clock::now();

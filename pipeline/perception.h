@@ -58,8 +58,4 @@ class Perception {
   std::vector<Eigen::Vector3d> last_laser_base_;  ///< its kept points in base_link
 };
 
-/// The known objects of a world model as the collision map's layer 1: "table", the cabinet
-/// parts, and the objects.
-std::vector<worldmodel::KnownObject> KnownObjectsOf(const worldmodel::WorldModel& world);
-
 }  // namespace pickplace::pipeline

@@ -17,6 +17,9 @@ packages=(
   ros-core libroscpp-dev librosbag-storage-dev libsensor-msgs-dev libstd-msgs-dev
   libstd-srvs-dev libvisualization-msgs-dev libtrajectory-msgs-dev libtf2-ros-dev libtf2-msgs-dev
   libpcl-conversions-dev python3-rosmaster
+  # message packages for the ROS command-line tools (rostopic, rosservice) on our topics
+  python3-sensor-msgs python3-std-srvs python3-trajectory-msgs python3-visualization-msgs
+  python3-tf2-msgs
   # fuzzing (libFuzzer) and the thread sanitizer run
   clang
 )

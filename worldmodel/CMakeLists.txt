@@ -8,10 +8,13 @@ add_library(pickplace_worldmodel
   point_cloud.cc
   pose.cc
   region.cc
+  robot/pr2_arm.cc
   robot/pr2_model.cc
   scene.cc
   scene_yaml.cc
   shape.cc
+  world_from_scene.cc
+  world_model.cc
 )
 add_library(pickplace::worldmodel ALIAS pickplace_worldmodel)
 target_include_directories(pickplace_worldmodel PUBLIC ${PROJECT_SOURCE_DIR})

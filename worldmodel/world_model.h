@@ -74,4 +74,8 @@ struct WorldModel {
   }
 };
 
+/// The known objects of a world model as the collision map's layer 1: "table", the cabinet
+/// parts, and the objects.
+std::vector<KnownObject> KnownObjectsOf(const WorldModel& world);
+
 }  // namespace pickplace::worldmodel

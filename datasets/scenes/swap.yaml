@@ -77,6 +77,6 @@ robot:
   base: {xyz: [0, 0, 0], rpy: [0, 0, 0]}
   torso: 0.02
   head: {pan: -0.2, tilt: 0.6}
-  right_arm: [-0.023, 1.1072, -1.5566, -2.124, -1.4175, -1.8417, 0.21436]
+  right_arm: [-1.57, 0.0, -1.57, -1.7, 0.0, -0.6, 0.0]  # out to the side, clear of the body
   left_arm: [0.06, 1.25, 1.79, -1.68, -1.73, -0.1, -0.09]
   right_gripper: 0.0

@@ -188,4 +188,48 @@ void WriteKnownObjectsPicture(const std::vector<worldmodel::KnownObject>& object
   canvas.Write(path);
 }
 
+void WriteMotionPicture(const std::vector<worldmodel::KnownObject>& objects,
+                        const std::vector<MotionPictureFrame>& frames,
+                        const std::vector<Eigen::Vector3d>& tool_path,
+                        const std::vector<std::pair<std::string, worldmodel::Rgb>>& legend,
+                        const PictureView& view, const std::string& path) {
+  Canvas canvas(view);
+  for (const auto& o : objects) {
+    for (const auto& p : worldmodel::SampleShapeSurface(o.shape, 0.004))
+      canvas.Splat(p, 0.004, kGreen);
+  }
+  // Sphere surfaces on a Fibonacci lattice, sparse enough to see through a little.
+  constexpr int kSpherePoints = 90;
+  const double golden = M_PI * (3.0 - std::sqrt(5.0));
+  for (const auto& f : frames) {
+    const cv::Vec3b bgr(f.colour.b, f.colour.g, f.colour.r);
+    for (const auto& [c, r] : f.spheres) {
+      for (int i = 0; i < kSpherePoints; ++i) {
+        const double z = 1.0 - 2.0 * (i + 0.5) / kSpherePoints;
+        const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));
+        const Eigen::Vector3d d(rho * std::cos(golden * i), rho * std::sin(golden * i), z);
+        canvas.Splat(c + r * d, 0.006, bgr);
+      }
+    }
+    if (f.held) {
+      for (const auto& p : worldmodel::SampleShapeSurface(*f.held, 0.006)) {
+        canvas.Splat(p, 0.006, cv::Vec3b(40, 200, 230));
+      }
+    }
+  }
+  for (const auto& o : objects) {
+    DrawEdges(canvas, o.shape, cv::Scalar(20, 90, 20));
+    canvas.Text(o.shape.index() == 0 ? std::get<worldmodel::OrientedBox>(o.shape).center()
+                                     : std::get<worldmodel::Cylinder>(o.shape).pose().translation(),
+                o.id, cv::Scalar(20, 60, 20));
+  }
+  for (std::size_t i = 1; i < tool_path.size(); ++i) {
+    canvas.Line(tool_path[i - 1], tool_path[i], cv::Scalar(30, 30, 30));
+  }
+  std::vector<std::pair<std::string, cv::Vec3b>> items = {{"known objects", kGreen}};
+  for (const auto& [name, c] : legend) items.push_back({name, cv::Vec3b(c.b, c.g, c.r)});
+  canvas.Legend(items);
+  canvas.Write(path);
+}
+
 }  // namespace pickplace::drivers

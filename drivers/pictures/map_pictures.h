@@ -1,12 +1,15 @@
 #pragma once
 
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Geometry>
 
 #include "worldmodel/collision_map.h"
 #include "worldmodel/colour.h"
+#include "worldmodel/shape.h"
 
 namespace pickplace::drivers {
 
@@ -36,5 +39,23 @@ void WriteKnownObjectsPicture(const std::vector<worldmodel::KnownObject>& object
                               const std::vector<Eigen::Vector3d>& stereo_base,
                               const std::vector<worldmodel::Rgb>& colours, const PictureView& view,
                               const std::string& path);
+
+/// One drawn state of a robot motion: the robot's collision spheres (centre, radius in base_link),
+/// an optional held object, and the colour of the segment it belongs to.
+struct MotionPictureFrame {
+  std::vector<std::pair<Eigen::Vector3d, double>> spheres;
+  std::optional<worldmodel::Shape> held;
+  worldmodel::Rgb colour;
+};
+
+/// Writes a picture of a motion as a PNG: the known objects (green, with their edges and ids),
+/// the robot's spheres at each frame in its segment's colour, the held object, and the tool
+/// path as a dark line; `legend` names the segment colours. Throws PictureError when the file
+/// cannot be written.
+void WriteMotionPicture(const std::vector<worldmodel::KnownObject>& objects,
+                        const std::vector<MotionPictureFrame>& frames,
+                        const std::vector<Eigen::Vector3d>& tool_path,
+                        const std::vector<std::pair<std::string, worldmodel::Rgb>>& legend,
+                        const PictureView& view, const std::string& path);
 
 }  // namespace pickplace::drivers

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -229,6 +230,73 @@ TEST_F(PickplaceCommandTest, ProcessRejectsBadInputWithOneLine) {
   EXPECT_EQ(camera.status, 1);
   EXPECT_EQ(Lines(camera.out), 1u) << camera.out;
   EXPECT_NE(camera.out.find("VIEWPOINT"), std::string::npos) << camera.out;
+}
+
+// Damaged recordings: a stereo PCD cut in half, a manifest naming a missing file, a manifest
+// that is not YAML. Each ends with one line naming the file and status 1, and writes nothing.
+TEST_F(PickplaceCommandTest, ProcessRejectsDamagedRecordings) {
+  const auto copy = [&](const std::string& name) {
+    const fs::path d = dir_ / name;
+    fs::create_directories(d);
+    for (const auto& e : fs::directory_iterator(Datasets() + "/recordings/swap")) {
+      fs::copy_file(e.path(), d / e.path().filename());
+    }
+    return d;
+  };
+  const fs::path cut = copy("cut");
+  fs::resize_file(cut / "stereo.pcd", fs::file_size(cut / "stereo.pcd") / 2);
+  const Result r1 =
+      RunPickplace("process --quiet " + cut.string() + " --out " + (dir_ / "o1").string());
+  EXPECT_EQ(r1.status, 1);
+  EXPECT_EQ(Lines(r1.out), 1u) << r1.out;
+  EXPECT_NE(r1.out.find("stereo.pcd"), std::string::npos) << r1.out;
+  EXPECT_FALSE(fs::exists(dir_ / "o1" / "world.json"));
+
+  const fs::path missing = copy("missing");
+  fs::remove(missing / "laser.pcd");
+  const Result r2 =
+      RunPickplace("process --quiet " + missing.string() + " --out " + (dir_ / "o2").string());
+  EXPECT_EQ(r2.status, 1);
+  EXPECT_EQ(Lines(r2.out), 1u) << r2.out;
+  EXPECT_NE(r2.out.find("laser.pcd"), std::string::npos) << r2.out;
+
+  const fs::path garbage = copy("garbage");
+  std::ofstream(garbage / "manifest.yaml") << "format: [unclosed\n  - : :\n";
+  const Result r3 =
+      RunPickplace("process --quiet " + garbage.string() + " --out " + (dir_ / "o3").string());
+  EXPECT_EQ(r3.status, 1);
+  EXPECT_EQ(Lines(r3.out), 1u) << r3.out;
+  EXPECT_NE(r3.out.find("manifest.yaml"), std::string::npos) << r3.out;
+}
+
+TEST_F(PickplaceCommandTest, PlanMotionPicksTheBoxAndReportsTheCanBehindIt) {
+  const Result box =
+      RunPickplace("plan-motion --quiet --truth --pick thing1 --out " + (dir_ / "box").string());
+  ASSERT_EQ(box.status, 0) << box.out;
+  std::ifstream in(dir_ / "box" / "motion.json");
+  const std::string json((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(json.find("\"status\": \"solved\""), std::string::npos) << json.substr(0, 400);
+  EXPECT_NE(json.find("\"name\": \"approach\""), std::string::npos);
+  EXPECT_NE(json.find("\"name\": \"lift\""), std::string::npos);
+  EXPECT_TRUE(fs::file_size(dir_ / "box" / "motion.png") > 10000);
+  // The can at the back: only by passing through the box, which the report names.
+  const Result can =
+      RunPickplace("plan-motion --truth --pick thing0 --out " + (dir_ / "can").string());
+  ASSERT_EQ(can.status, 0) << can.out;
+  EXPECT_NE(can.out.find("passes through thing1"), std::string::npos) << can.out;
+  // A place as if held, perceived world model.
+  const Result place = RunPickplace("plan-motion --quiet --place thing1 --region park_a --out " +
+                                    (dir_ / "place").string());
+  EXPECT_EQ(place.status, 0) << place.out;
+  // Bad requests.
+  EXPECT_EQ(
+      RunPickplace("plan-motion --truth --pick nothing --out " + (dir_ / "x").string()).status, 1);
+  EXPECT_EQ(RunPickplace("plan-motion --truth --place thing1").status, 2);
+  EXPECT_EQ(RunPickplace("plan-motion --truth --pick thing1 --planner Magic").status, 2);
+  EXPECT_EQ(RunPickplace("plan-motion --truth --place thing1 --region nowhere --out " +
+                         (dir_ / "y").string())
+                .status,
+            1);
 }
 
 TEST_F(PickplaceCommandTest, SegmentLabelsTheMugSceneWithOneObject) {

@@ -9,3 +9,7 @@ pickplace_test(drivers_test
     sim/stereo_camera_test.cc
     sim/tilting_laser_test.cc
   LIBS pickplace::drivers ${OpenCV_LIBS})
+
+if(PICKPLACE_WITH_ROS)
+  add_subdirectory(ros)
+endif()

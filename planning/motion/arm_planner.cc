@@ -1,0 +1,302 @@
+#include "planning/motion/arm_planner.h"
+
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+
+#include <ompl/base/MotionValidator.h>
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/PathSimplifier.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/geometric/planners/est/BiEST.h>
+#include <ompl/geometric/planners/est/EST.h>
+#include <ompl/geometric/planners/kpiece/BKPIECE1.h>
+#include <ompl/geometric/planners/kpiece/KPIECE1.h>
+#include <ompl/geometric/planners/kpiece/LBKPIECE1.h>
+#include <ompl/geometric/planners/pdst/PDST.h>
+#include <ompl/geometric/planners/prm/PRM.h>
+#include <ompl/geometric/planners/rrt/BiTRRT.h>
+#include <ompl/geometric/planners/rrt/LazyRRT.h>
+#include <ompl/geometric/planners/rrt/RRT.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/geometric/planners/rrt/RRTstar.h>
+#include <ompl/geometric/planners/sbl/SBL.h>
+#include <ompl/geometric/planners/stride/STRIDE.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include "worldmodel/robot/pr2_model.h"
+#include "worldmodel/shape.h"
+
+namespace pickplace::planning::motion {
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+namespace {
+
+using Factory = std::function<ob::PlannerPtr(const ob::SpaceInformationPtr&)>;
+
+const std::map<std::string, Factory>& Planners() {
+  static const std::map<std::string, Factory> kPlanners = {
+      {"RRTConnect", [](const auto& si) { return std::make_shared<og::RRTConnect>(si); }},
+      {"RRT", [](const auto& si) { return std::make_shared<og::RRT>(si); }},
+      {"RRTstar", [](const auto& si) { return std::make_shared<og::RRTstar>(si); }},
+      {"BiTRRT", [](const auto& si) { return std::make_shared<og::BiTRRT>(si); }},
+      {"LazyRRT", [](const auto& si) { return std::make_shared<og::LazyRRT>(si); }},
+      {"PRM", [](const auto& si) { return std::make_shared<og::PRM>(si); }},
+      {"KPIECE1", [](const auto& si) { return std::make_shared<og::KPIECE1>(si); }},
+      {"BKPIECE1", [](const auto& si) { return std::make_shared<og::BKPIECE1>(si); }},
+      {"LBKPIECE1", [](const auto& si) { return std::make_shared<og::LBKPIECE1>(si); }},
+      {"EST", [](const auto& si) { return std::make_shared<og::EST>(si); }},
+      {"BiEST", [](const auto& si) { return std::make_shared<og::BiEST>(si); }},
+      {"SBL", [](const auto& si) { return std::make_shared<og::SBL>(si); }},
+      {"STRIDE", [](const auto& si) { return std::make_shared<og::STRIDE>(si); }},
+      {"PDST", [](const auto& si) { return std::make_shared<og::PDST>(si); }},
+  };
+  return kPlanners;
+}
+
+// OMPL keeps one process-wide seed; it takes effect only before the first random number.
+void SeedOmplOnce(unsigned seed) {
+  static std::once_flag once;
+  std::call_once(once, [seed] {
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    ompl::RNG::setSeed(seed);
+  });
+}
+
+worldmodel::ArmJoints ToJoints(const ob::State* s) {
+  const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+  worldmodel::ArmJoints q;
+  for (int j = 0; j < 7; ++j) q[j] = v->values[j];
+  return q;
+}
+
+bool StateValid(const CollisionChecker& checker, const RobotState& like,
+                const worldmodel::ArmJoints& q, const CollisionQuery& query) {
+  RobotState s = like;
+  s.q = q;
+  return !checker.InCollision(s, query);
+}
+
+bool SegmentValid(const CollisionChecker& checker, const RobotState& like,
+                  const worldmodel::ArmJoints& a, const worldmodel::ArmJoints& b,
+                  const CollisionQuery& query, double resolution_m, double held_reach_m,
+                  double* last_valid_t = nullptr) {
+  const int n = DenseSteps(a, b, resolution_m, held_reach_m);
+  for (int i = 1; i <= n; ++i) {
+    const double t = static_cast<double>(i) / n;
+    if (!StateValid(checker, like, Interpolate(a, b, t), query)) {
+      if (last_valid_t) *last_valid_t = static_cast<double>(i - 1) / n;
+      return false;
+    }
+  }
+  return true;
+}
+
+// OMPL's default motion validator steps by a fraction of the space's extent (0.111 rad here with
+// the two roll joints' 2 pi ranges), which lets paths cut through thin obstacles; this one steps
+// by the Cartesian displacement bound instead.
+class DenseMotionValidator : public ob::MotionValidator {
+ public:
+  DenseMotionValidator(const ob::SpaceInformationPtr& si, const CollisionChecker& checker,
+                       const RobotState& like, const CollisionQuery& query, double resolution_m,
+                       double held_reach_m)
+      : ob::MotionValidator(si),
+        checker_(checker),
+        like_(like),
+        query_(query),
+        resolution_m_(resolution_m),
+        held_reach_m_(held_reach_m) {}
+
+  bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
+    if (!si_->isValid(s2)) {
+      ++invalid_;
+      return false;
+    }
+    const bool ok = SegmentValid(checker_, like_, ToJoints(s1), ToJoints(s2), query_, resolution_m_,
+                                 held_reach_m_);
+    ok ? ++valid_ : ++invalid_;
+    return ok;
+  }
+
+  bool checkMotion(const ob::State* s1, const ob::State* s2,
+                   std::pair<ob::State*, double>& last_valid) const override {
+    double t = 0.0;
+    const bool ok = SegmentValid(checker_, like_, ToJoints(s1), ToJoints(s2), query_, resolution_m_,
+                                 held_reach_m_, &t);
+    if (!ok) {
+      if (last_valid.first) si_->getStateSpace()->interpolate(s1, s2, t, last_valid.first);
+      last_valid.second = t;
+      ++invalid_;
+    } else {
+      ++valid_;
+    }
+    return ok;
+  }
+
+ private:
+  const CollisionChecker& checker_;
+  RobotState like_;
+  CollisionQuery query_;
+  double resolution_m_;
+  double held_reach_m_;
+};
+
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+}  // namespace
+
+std::vector<std::string> MovePlannerNames() {
+  std::vector<std::string> names;
+  for (const auto& [name, factory] : Planners()) names.push_back(name);
+  return names;
+}
+
+double HeldReachM(const RobotState& state) {
+  if (!state.held) return 0.0;
+  const worldmodel::OrientedBox box = worldmodel::BoundingBox(state.held->shape_tool);
+  double reach = 0.0;
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3d corner(c & 1 ? 1 : -1, c & 2 ? 1 : -1, c & 4 ? 1 : -1);
+    reach = std::max(reach, (box.pose() * corner.cwiseProduct(box.half_extents())).norm());
+  }
+  return reach;
+}
+
+bool PathIsValid(const CollisionChecker& checker, const RobotState& like, const ArmPath& path,
+                 const CollisionQuery& query, double resolution_m, int* first_bad) {
+  if (first_bad) *first_bad = -1;
+  if (path.empty()) return true;
+  const double reach = HeldReachM(like);
+  if (!StateValid(checker, like, path.front(), query)) {
+    if (first_bad) *first_bad = 0;
+    return false;
+  }
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    if (!SegmentValid(checker, like, path[i - 1], path[i], query, resolution_m, reach)) {
+      if (first_bad) *first_bad = static_cast<int>(i - 1);
+      return false;
+    }
+  }
+  return true;
+}
+
+MoveResult PlanMove(const CollisionChecker& checker, const RobotState& start,
+                    const worldmodel::ArmJoints& goal, const CollisionQuery& query,
+                    const MoveParams& params, const Deadline& deadline) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto planner_it = Planners().find(params.planner);
+  if (planner_it == Planners().end()) {
+    throw std::invalid_argument("move: unknown planner '" + params.planner + "'");
+  }
+  for (int j = 0; j < 7; ++j) {
+    if (!std::isfinite(start.q[j]) || !std::isfinite(goal[j])) {
+      throw std::invalid_argument("move: start and goal joints must be finite");
+    }
+  }
+  if (!(params.check_resolution_m > 0)) {
+    throw std::invalid_argument("move: check_resolution_m must be positive");
+  }
+  MoveResult result;
+  const auto done = [&](MotionStatus status) {
+    result.status = status;
+    result.planning_time_s = Seconds(t0);
+    return result;
+  };
+  if (!StateValid(checker, start, start.q, query)) return done(MotionStatus::kStartInCollision);
+  if (!StateValid(checker, start, goal, query)) return done(MotionStatus::kGoalInCollision);
+  const double reach = HeldReachM(start);
+  // Already there, or a straight joint-space line works: no planner needed.
+  if (SegmentValid(checker, start, start.q, goal, query, params.check_resolution_m, reach)) {
+    result.path = {start.q, goal};
+    result.attempts = 0;
+    return done(MotionStatus::kSolved);
+  }
+
+  SeedOmplOnce(params.seed);
+  auto space = std::make_shared<ob::RealVectorStateSpace>(7);
+  ob::RealVectorBounds bounds(7);
+  const auto& joints = worldmodel::Pr2RightArmJoints();
+  for (int j = 0; j < 7; ++j) {
+    // Continuous joints get one turn around their current value range (-pi, pi]; the start and
+    // goal must lie inside it.
+    const double lo = joints[j].continuous ? -M_PI - 1e-9 : joints[j].lower;
+    const double hi = joints[j].continuous ? M_PI + 1e-9 : joints[j].upper;
+    bounds.setLow(j, std::min(lo, std::min(start.q[j], goal[j])));
+    bounds.setHigh(j, std::max(hi, std::max(start.q[j], goal[j])));
+  }
+  space->setBounds(bounds);
+  og::SimpleSetup setup(space);
+  const ob::SpaceInformationPtr si = setup.getSpaceInformation();
+  setup.setStateValidityChecker([&checker, &start, &query](const ob::State* s) {
+    return StateValid(checker, start, ToJoints(s), query);
+  });
+  si->setMotionValidator(std::make_shared<DenseMotionValidator>(si, checker, start, query,
+                                                                params.check_resolution_m, reach));
+  ob::ScopedState<> s0(space), s1(space);
+  for (int j = 0; j < 7; ++j) {
+    s0[j] = start.q[j];
+    s1[j] = goal[j];
+  }
+  setup.setStartAndGoalStates(s0, s1);
+
+  for (int attempt = 1; attempt <= std::max(1, params.max_attempts); ++attempt) {
+    if (deadline.Passed()) return done(MotionStatus::kTimedOut);
+    result.attempts = attempt;
+    ob::PlannerPtr planner = planner_it->second(si);
+    if (params.range_rad > 0) {
+      if (auto* rrtc = dynamic_cast<og::RRTConnect*>(planner.get()))
+        rrtc->setRange(params.range_rad);
+      if (auto* rrt = dynamic_cast<og::RRT*>(planner.get())) rrt->setRange(params.range_rad);
+    }
+    setup.setPlanner(planner);
+    setup.clear();
+    const ob::PlannerStatus status = setup.solve(ob::plannerOrTerminationCondition(
+        ob::timedPlannerTerminationCondition(std::min(params.max_time_s, deadline.RemainingS())),
+        ob::exactSolnPlannerTerminationCondition(setup.getProblemDefinition())));
+    if (status != ob::PlannerStatus::EXACT_SOLUTION) {
+      if (deadline.Passed()) return done(MotionStatus::kTimedOut);
+      continue;
+    }
+    og::PathGeometric raw = setup.getSolutionPath();
+    ArmPath unsimplified;
+    for (std::size_t i = 0; i < raw.getStateCount(); ++i)
+      unsimplified.push_back(ToJoints(raw.getState(i)));
+    ArmPath path = unsimplified;
+    if (params.simplify) {
+      og::PathGeometric simplified = raw;
+      og::PathSimplifier simplifier(si);
+      const double budget = std::min(params.simplify_time_s, deadline.RemainingS());
+      const auto ts = std::chrono::steady_clock::now();
+      simplifier.reduceVertices(simplified);
+      if (Seconds(ts) < budget) simplifier.shortcutPath(simplified);
+      if (Seconds(ts) < budget) simplifier.smoothBSpline(simplified, 3);
+      path.clear();
+      for (std::size_t i = 0; i < simplified.getStateCount(); ++i) {
+        path.push_back(ToJoints(simplified.getState(i)));
+      }
+    }
+    // The returned path is re-validated at twice the density, independently of OMPL.
+    const double recheck = 0.5 * params.check_resolution_m;
+    if (PathIsValid(checker, start, path, query, recheck)) {
+      result.path = std::move(path);
+      return done(MotionStatus::kSolved);
+    }
+    ++result.simplified_rejected;
+    if (PathIsValid(checker, start, unsimplified, query, recheck)) {
+      result.path = std::move(unsimplified);
+      return done(MotionStatus::kSolved);
+    }
+  }
+  return done(deadline.Passed() ? MotionStatus::kTimedOut : MotionStatus::kNoPath);
+}
+
+}  // namespace pickplace::planning::motion

@@ -1,0 +1,440 @@
+#include "planning/motion/pick_place.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "worldmodel/overlap.h"
+#include "worldmodel/shape.h"
+
+namespace pickplace::planning::motion {
+namespace {
+
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+// The ignore sets of the three tiers; a tier whose set equals the previous one's is skipped.
+std::vector<std::pair<SuggestionTier, std::set<std::string>>> Tiers(
+    const worldmodel::WorldModel& world, const std::string& handled,
+    const std::set<std::string>& protect) {
+  std::set<std::string> unprotected, any;
+  for (const auto& o : world.objects) {
+    if (!o.movable || o.id == handled) continue;
+    any.insert(o.id);
+    if (!protect.count(o.id)) unprotected.insert(o.id);
+  }
+  std::vector<std::pair<SuggestionTier, std::set<std::string>>> tiers = {
+      {SuggestionTier::kCollisionFree, {}}};
+  if (unprotected != tiers.back().second) {
+    tiers.push_back({SuggestionTier::kUnprotectedMovables, unprotected});
+  }
+  if (any != tiers.back().second) tiers.push_back({SuggestionTier::kAnyMovable, any});
+  return tiers;
+}
+
+// "cabinet_shelf0, stereo points, the robot's body" for reasons.
+std::string DescribeContacts(const std::vector<CollisionContact>& contacts) {
+  std::vector<std::string> names;
+  for (const auto& c : contacts) {
+    std::string n = c.self ? "the robot's body"
+                    : c.hit.layer == worldmodel::CollisionLayer::kKnownObjects
+                        ? c.hit.object_id
+                        : worldmodel::CollisionLayerName(c.hit.layer);
+    if (c.part == CollisionContact::Part::kHeldObject) n += " (held object)";
+    if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
+  }
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s.empty() ? "nothing" : s;
+}
+
+std::set<std::string> With(std::set<std::string> s, const std::string& id) {
+  s.insert(id);
+  return s;
+}
+
+}  // namespace
+
+ArmPath ArmMotion::FullPath() const {
+  ArmPath path;
+  for (const auto& s : segments) {
+    for (const auto& q : s.path) {
+      if (!path.empty() && path.back() == q) continue;
+      path.push_back(q);
+    }
+  }
+  return path;
+}
+
+PickPlacePlanner::PickPlacePlanner(const worldmodel::WorldModel& world, PickPlaceParams params)
+    : world_(world),
+      params_(std::move(params)),
+      checker_(world.collision_map, params_.checker),
+      ik_(params_.ik) {}
+
+HeldObject PickPlacePlanner::Held(const worldmodel::ObjectModel& object, const Grasp& grasp) {
+  return HeldObject{object.id,
+                    worldmodel::TransformShape(object.shape(), grasp.X_base_tool.inverse())};
+}
+
+ArmMotion PickPlacePlanner::PlanPick(const RobotState& current, const std::string& object_id,
+                                     const std::set<std::string>& protect,
+                                     const Deadline& deadline) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  const worldmodel::ObjectModel* object = world_.FindObject(object_id);
+  if (!object)
+    throw std::invalid_argument("pick: no object '" + object_id + "' in the world model");
+  if (current.held) {
+    throw std::invalid_argument("pick: the gripper already holds '" + current.held->id + "'");
+  }
+  ArmMotion last;
+  std::vector<std::string> log;
+  for (const auto& [tier, ignore] : Tiers(world_, object_id, protect)) {
+    ArmMotion m = PlanPickTier(current, *object, ignore, deadline);
+    m.tier = tier;
+    for (auto& line : m.log) line = "tier " + std::to_string(static_cast<int>(tier)) + ", " + line;
+    m.log.insert(m.log.begin(), log.begin(), log.end());
+    log = m.log;
+    if (m.status == MotionStatus::kSolved) {
+      if (tier != SuggestionTier::kCollisionFree)
+        m.colliding_objects = CollidingMovables(m, current, object_id);
+      m.planning_time_s = Seconds(t0);
+      return m;
+    }
+    last = std::move(m);
+    if (last.status == MotionStatus::kTimedOut || last.status == MotionStatus::kStartInCollision)
+      break;
+  }
+  last.planning_time_s = Seconds(t0);
+  return last;
+}
+
+ArmMotion PickPlacePlanner::PlanPickTier(const RobotState& current,
+                                         const worldmodel::ObjectModel& object,
+                                         const std::set<std::string>& ignore,
+                                         const Deadline& deadline) const {
+  ArmMotion m;
+  CollisionQuery move_q;
+  move_q.arm.ignore_objects = ignore;
+  if (checker_.InCollision(current, move_q)) {
+    m.status = MotionStatus::kStartInCollision;
+    m.reason = "the arm's current configuration is in collision";
+    return m;
+  }
+  // Fingers may touch the object being grasped (DESIGN.md section 3); the lifted object may leave
+  // its support surface and ignores stray stereo points on it.
+  CollisionQuery grasp_q = move_q;
+  grasp_q.arm.ignore_objects = With(ignore, object.id);
+  CollisionQuery lift_q = grasp_q;
+  lift_q.held.ignore_objects = ignore;
+  lift_q.held.support_surface = object.support.empty() ? std::string("table") : object.support;
+  lift_q.held.ignore_stereo_points = true;
+
+  std::vector<Grasp> grasps = SuggestGrasps(object, world_, params_.grasps);
+  if (static_cast<int>(grasps.size()) > params_.max_grasps) grasps.resize(params_.max_grasps);
+  if (grasps.empty()) {
+    m.status = MotionStatus::kNoIk;
+    m.reason = "no grasp fits the gripper";
+    return m;
+  }
+  m.status = MotionStatus::kNoIk;
+  m.reason = "no grasp of " + object.id + " is reachable";
+  for (const Grasp& g : grasps) {
+    if (deadline.Passed()) {
+      m.status = MotionStatus::kTimedOut;
+      m.reason = "the deadline passed while trying grasps";
+      return m;
+    }
+    RobotState open = current;
+    open.gripper_opening_m = worldmodel::kGripperMaxOpening;
+    const auto solutions = FreeSolutions(open, g.X_base_tool, grasp_q);
+    if (solutions.empty()) {
+      const auto reachable = ik_.Solve(current.torso_m, g.X_base_tool);
+      if (reachable.empty()) {
+        m.log.push_back("grasp '" + g.name + "': no IK");
+        continue;
+      }
+      RobotState at = open;
+      at.q = reachable.front();
+      const std::string touches = DescribeContacts(checker_.Contacts(at, grasp_q));
+      m.log.push_back("grasp '" + g.name + "': collides with " + touches);
+      if (m.status != MotionStatus::kGoalInCollision) {
+        m.status = MotionStatus::kGoalInCollision;
+        m.reason =
+            "every reachable grasp collides (grasp '" + g.name + "' touches: " + touches + ")";
+      }
+      continue;
+    }
+    for (const auto& q_grasp : solutions) {
+      RobotState at = current;
+      at.q = q_grasp;
+      at.gripper_opening_m = worldmodel::kGripperMaxOpening;
+      StraightLineResult approach =
+          PlanApproach(ik_, checker_, at, ApproachDirection(), grasp_q, params_.approach);
+      if (approach.status != MotionStatus::kSolved) {
+        m.status = MotionStatus::kTooShort;
+        m.reason = "the approach to grasp '" + g.name + "' is shorter than its minimum";
+        m.log.push_back(m.reason);
+        continue;
+      }
+      RobotState holding = at;
+      holding.held = Held(object, g);
+      holding.gripper_opening_m = std::min(g.width_m, worldmodel::kGripperMaxOpening);
+      StraightLineResult lift =
+          PlanStraightLine(ik_, checker_, holding, RetreatDirection(), lift_q, params_.depart);
+      if (lift.status != MotionStatus::kSolved) {
+        m.status = MotionStatus::kTooShort;
+        m.reason = "the lift after grasp '" + g.name + "' is shorter than its minimum";
+        m.log.push_back(m.reason);
+        continue;
+      }
+      MoveResult move =
+          PlanMove(checker_, current, approach.path.front(), move_q, params_.move, deadline);
+      if (move.status != MotionStatus::kSolved) {
+        m.status = move.status;
+        m.reason =
+            std::string("the move to grasp '") + g.name + "': " + MotionStatusName(move.status);
+        m.log.push_back(m.reason);
+        if (move.status == MotionStatus::kTimedOut) return m;
+        continue;
+      }
+      m.status = MotionStatus::kSolved;
+      m.reason.clear();
+      m.grasp = g;
+      m.segments = {
+          {"move", move.path, false, 0.0, 1.0},
+          {"approach", approach.path, false, approach.achieved_length_m, approach.fraction},
+          {"lift", lift.path, true, lift.achieved_length_m, lift.fraction}};
+      return m;
+    }
+  }
+  return m;
+}
+
+ArmMotion PickPlacePlanner::PlanPlace(const RobotState& current,
+                                      const std::vector<Eigen::Isometry3d>& targets,
+                                      const std::string& support_id,
+                                      const std::set<std::string>& protect,
+                                      const Deadline& deadline) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!current.held) throw std::invalid_argument("place: the gripper holds nothing");
+  ArmMotion last;
+  last.reason = "no placement to try";
+  std::vector<std::string> log;
+  for (const auto& [tier, ignore] : Tiers(world_, current.held->id, protect)) {
+    ArmMotion m = PlanPlaceTier(current, targets, support_id, ignore, deadline);
+    m.tier = tier;
+    for (auto& line : m.log) line = "tier " + std::to_string(static_cast<int>(tier)) + ", " + line;
+    m.log.insert(m.log.begin(), log.begin(), log.end());
+    log = m.log;
+    if (m.status == MotionStatus::kSolved) {
+      if (tier != SuggestionTier::kCollisionFree) {
+        m.colliding_objects = CollidingMovables(m, current, current.held->id);
+      }
+      m.planning_time_s = Seconds(t0);
+      return m;
+    }
+    last = std::move(m);
+    if (last.status == MotionStatus::kTimedOut || last.status == MotionStatus::kStartInCollision)
+      break;
+  }
+  last.planning_time_s = Seconds(t0);
+  return last;
+}
+
+ArmMotion PickPlacePlanner::PlanPlaceTier(const RobotState& current,
+                                          const std::vector<Eigen::Isometry3d>& targets,
+                                          const std::string& support_id,
+                                          const std::set<std::string>& ignore,
+                                          const Deadline& deadline) const {
+  ArmMotion m;
+  const std::string& id = current.held->id;
+  CollisionQuery move_q;
+  move_q.arm.ignore_objects = With(ignore, id);
+  move_q.held.ignore_objects = ignore;
+  if (checker_.InCollision(current, move_q)) {
+    m.status = MotionStatus::kStartInCollision;
+    m.reason = "the arm's current configuration (with the held object) is in collision";
+    return m;
+  }
+  // Setting down: the held object may touch its support and ignores stray stereo points.
+  CollisionQuery place_q = move_q;
+  place_q.held.support_surface = support_id;
+  place_q.held.ignore_stereo_points = true;
+  const CollisionQuery retreat_q = move_q;  // released: the fingers may touch the object
+
+  const Eigen::Isometry3d X_tool_object = worldmodel::PoseOf(current.held->shape_tool);
+  m.status = MotionStatus::kNoIk;
+  m.reason = targets.empty() ? "no placement to try" : "no placement is reachable";
+  int tried = 0;
+  for (const Eigen::Isometry3d& X_target : targets) {
+    if (tried++ >= params_.max_placements) break;
+    if (deadline.Passed()) {
+      m.status = MotionStatus::kTimedOut;
+      m.reason = "the deadline passed while trying placements";
+      return m;
+    }
+    const Eigen::Isometry3d X_base_tool = X_target * X_tool_object.inverse();
+    const auto solutions = FreeSolutions(current, X_base_tool, place_q);
+    if (solutions.empty()) {
+      const auto reachable = ik_.Solve(current.torso_m, X_base_tool);
+      if (reachable.empty()) {
+        m.log.push_back("placement " + std::to_string(tried) + ": no IK");
+        continue;
+      }
+      RobotState at = current;
+      at.q = reachable.front();
+      const std::string touches = DescribeContacts(checker_.Contacts(at, place_q));
+      m.log.push_back("placement " + std::to_string(tried) + ": collides with " + touches);
+      if (m.status != MotionStatus::kGoalInCollision) {
+        m.status = MotionStatus::kGoalInCollision;
+        m.reason = "every reachable placement collides (the first touches: " + touches + ")";
+      }
+      continue;
+    }
+    for (const auto& q_place : solutions) {
+      RobotState at = current;
+      at.q = q_place;
+      StraightLineResult approach =
+          PlanApproach(ik_, checker_, at, ApproachDirection(), place_q, params_.approach);
+      if (approach.status != MotionStatus::kSolved) {
+        m.status = MotionStatus::kTooShort;
+        m.reason = "the approach to the placement is shorter than its minimum";
+        m.log.push_back(m.reason);
+        continue;
+      }
+      RobotState released = at;
+      released.held.reset();
+      released.gripper_opening_m = worldmodel::kGripperMaxOpening;
+      StraightLineResult retreat =
+          PlanStraightLine(ik_, checker_, released, RetreatDirection(), retreat_q, params_.depart);
+      if (retreat.status != MotionStatus::kSolved) {
+        m.status = MotionStatus::kTooShort;
+        m.reason = "the retreat after the placement is shorter than its minimum";
+        m.log.push_back(m.reason);
+        continue;
+      }
+      MoveResult move =
+          PlanMove(checker_, current, approach.path.front(), move_q, params_.move, deadline);
+      if (move.status != MotionStatus::kSolved) {
+        m.status = move.status;
+        m.reason = std::string("the move to the placement: ") + MotionStatusName(move.status);
+        m.log.push_back(m.reason);
+        if (move.status == MotionStatus::kTimedOut) return m;
+        continue;
+      }
+      m.status = MotionStatus::kSolved;
+      m.reason.clear();
+      m.X_base_object_placed = X_target;
+      m.segments = {
+          {"move", move.path, true, 0.0, 1.0},
+          {"approach", approach.path, true, approach.achieved_length_m, approach.fraction},
+          {"retreat", retreat.path, false, retreat.achieved_length_m, retreat.fraction}};
+      return m;
+    }
+  }
+  return m;
+}
+
+std::vector<worldmodel::ArmJoints> PickPlacePlanner::FreeSolutions(
+    const RobotState& like, const Eigen::Isometry3d& X_base_tool,
+    const CollisionQuery& query) const {
+  std::vector<worldmodel::ArmJoints> all = ik_.Solve(like.torso_m, X_base_tool);
+  std::stable_sort(all.begin(), all.end(), [&](const auto& a, const auto& b) {
+    return JointDistance(a, like.q) < JointDistance(b, like.q);
+  });
+  std::vector<worldmodel::ArmJoints> out;
+  RobotState s = like;
+  for (const auto& q : all) {
+    if (static_cast<int>(out.size()) >= params_.max_ik_solutions) break;
+    // Distinct enough from one already kept to be worth a second try.
+    bool near = false;
+    for (const auto& o : out) near |= JointDistance(o, q) < 0.3;
+    if (near) continue;
+    s.q = q;
+    if (!checker_.InCollision(s, query)) out.push_back(q);
+  }
+  return out;
+}
+
+std::vector<std::string> PickPlacePlanner::CollidingMovables(const ArmMotion& motion,
+                                                             const RobotState& current,
+                                                             const std::string& handled) const {
+  std::vector<std::string> found;
+  const auto note = [&](const std::vector<CollisionContact>& contacts) {
+    for (const auto& c : contacts) {
+      if (c.self || c.hit.layer != worldmodel::CollisionLayer::kKnownObjects) continue;
+      const worldmodel::ObjectModel* o = world_.FindObject(c.hit.object_id);
+      if (!o || !o->movable || o->id == handled) continue;
+      if (std::find(found.begin(), found.end(), o->id) == found.end()) found.push_back(o->id);
+    }
+  };
+  CollisionQuery q;
+  q.arm.ignore_objects = {handled};
+  q.held.ignore_stereo_points = true;
+  for (const auto& segment : motion.segments) {
+    RobotState s = current;
+    if (!segment.holding) s.held.reset();
+    if (segment.holding && !s.held && motion.grasp) {
+      const worldmodel::ObjectModel* o = world_.FindObject(handled);
+      if (o) s.held = Held(*o, *motion.grasp);
+    }
+    const double reach = HeldReachM(s);
+    for (std::size_t i = 0; i < segment.path.size(); ++i) {
+      const int n = i == 0 ? 1
+                           : DenseSteps(segment.path[i - 1], segment.path[i],
+                                        params_.move.check_resolution_m, reach);
+      for (int k = 1; k <= n; ++k) {
+        s.q = i == 0
+                  ? segment.path[0]
+                  : Interpolate(segment.path[i - 1], segment.path[i], static_cast<double>(k) / n);
+        note(checker_.Contacts(s, q));
+      }
+    }
+  }
+  return found;
+}
+
+std::vector<Eigen::Isometry3d> PickPlacePlanner::SuggestPlacements(
+    const worldmodel::ObjectModel& object, const worldmodel::Region& region) const {
+  const Eigen::Isometry3d X_base_object = ObjectPose(object);
+  const worldmodel::OrientedBox& r = region.box;
+  const Eigen::Vector3d he = r.half_extents();
+  const double step = params_.placement_step_m;
+  // Candidate centres on a grid over the region's footprint, nearest the centre first; "in"
+  // means overlaps (DESIGN.md section 5), so a centre inside the footprint is in.
+  std::vector<Eigen::Vector2d> uv;
+  const int nx = static_cast<int>(std::floor(he.x() / step)),
+            ny = static_cast<int>(std::floor(he.y() / step));
+  for (int i = -nx; i <= nx; ++i) {
+    for (int j = -ny; j <= ny; ++j) uv.emplace_back(i * step, j * step);
+  }
+  std::stable_sort(uv.begin(), uv.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.norm() < b.norm();
+  });
+  const double floor_z = (r.pose() * Eigen::Vector3d(0, 0, -he.z())).z();
+  const double bottom_to_origin =
+      X_base_object.translation().z() - (object.box.center().z() - object.box.half_extents().z());
+  worldmodel::CollisionExceptions except;
+  except.ignore_objects = {object.id};
+  except.ignore_stereo_points = true;
+  std::vector<Eigen::Isometry3d> out;
+  for (const auto& p : uv) {
+    Eigen::Isometry3d X = X_base_object;
+    const Eigen::Vector3d c = r.pose() * Eigen::Vector3d(p.x(), p.y(), 0.0);
+    X.translation() = Eigen::Vector3d(c.x(), c.y(), floor_z + bottom_to_origin);
+    // Clear of everything but its support: the object's box lifted 5 mm and shrunk 2 mm.
+    const Eigen::Vector3d shift = X.translation() - X_base_object.translation();
+    Eigen::Isometry3d Xb = object.box.pose();
+    Xb.translation() += shift + Eigen::Vector3d(0, 0, 0.005);
+    const worldmodel::OrientedBox probe(Xb, (object.box.half_extents().array() - 0.002).max(1e-4));
+    if (world_.collision_map.CheckBox(probe, except)) continue;
+    out.push_back(X);
+    if (static_cast<int>(out.size()) >= params_.max_placements) break;
+  }
+  return out;
+}
+
+}  // namespace pickplace::planning::motion

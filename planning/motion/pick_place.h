@@ -1,0 +1,121 @@
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "planning/motion/arm_planner.h"
+#include "planning/motion/collision_checker.h"
+#include "planning/motion/grasps.h"
+#include "planning/motion/ik.h"
+#include "planning/motion/straight_line.h"
+#include "worldmodel/region.h"
+#include "worldmodel/world_model.h"
+
+namespace pickplace::planning::motion {
+
+/// Parameters of pick and place motions; printed in reports.
+struct PickPlaceParams {
+  MoveParams move;
+  StraightLineParams approach;  ///< along ApproachDirection(), solved backwards from the grasp
+  StraightLineParams depart;    ///< lift after a grasp, retreat after a place
+  GraspParams grasps;
+  IkParams ik;
+  CollisionCheckerParams checker;
+  int max_grasps = 48;  ///< grasps tried per tier, best first
+  /// Collision-free IK solutions tried per grasp or placement, nearest the current arm first.
+  int max_ik_solutions = 3;
+  int max_placements = 12;  ///< placement candidates sampled in a region
+  double placement_step_m = 0.02;
+};
+
+/// Which objects a suggested motion may pass through (DESIGN.md section 6).
+enum class SuggestionTier {
+  kCollisionFree = 1,        ///< collides with nothing
+  kUnprotectedMovables = 2,  ///< only with movable objects the caller does not protect
+  kAnyMovable = 3,           ///< with any movable object
+};
+
+/// One part of a pick or place: "move", "approach", "lift" or "retreat".
+struct MotionSegment {
+  std::string name;
+  ArmPath path;
+  bool holding = false;          ///< the object is in the gripper during this segment
+  double achieved_length_m = 0;  ///< straight lines: how far they went
+  double fraction = 1.0;         ///< straight lines: achieved / desired
+};
+
+/// A pick (move + approach + grasp + lift) or place (move + approach + release + retreat).
+struct ArmMotion {
+  MotionStatus status = MotionStatus::kNoPath;
+  std::string reason;  ///< why it failed, for people
+  std::vector<MotionSegment> segments;
+  std::optional<Grasp> grasp;
+  Eigen::Isometry3d X_base_object_placed = Eigen::Isometry3d::Identity();  ///< places
+  SuggestionTier tier = SuggestionTier::kCollisionFree;
+  /// Movable objects the motion passes through (empty for tier 1): what the plan must clear.
+  std::vector<std::string> colliding_objects;
+  double planning_time_s = 0.0;
+  /// What was tried and why it failed, one line per grasp or placement and tier.
+  std::vector<std::string> log;
+
+  /// All segments' waypoints in order.
+  ArmPath FullPath() const;
+};
+
+/// Plans picks and places on one world model (one revision of it). Long-lived, non-copyable; its
+/// collision checker is built once. Everything takes a deadline and returns a status.
+class PickPlacePlanner {
+ public:
+  PickPlacePlanner(const worldmodel::WorldModel& world, PickPlaceParams params = {});
+  PickPlacePlanner(const PickPlacePlanner&) = delete;
+  PickPlacePlanner& operator=(const PickPlacePlanner&) = delete;
+
+  /// A pick of `object_id` from the arm's current state (empty hand). Tiered: tier 1 first, then
+  /// tier 2 (passing through movable objects not in `protect`), then tier 3. Throws
+  /// std::invalid_argument for an unknown object or a state that holds something.
+  ArmMotion PlanPick(const RobotState& current, const std::string& object_id,
+                     const std::set<std::string>& protect = {},
+                     const Deadline& deadline = {}) const;
+
+  /// A place of the held object (current.held) at one of `targets` (object poses in base_link,
+  /// best first), standing on `support_id`. Tiered like PlanPick.
+  ArmMotion PlanPlace(const RobotState& current, const std::vector<Eigen::Isometry3d>& targets,
+                      const std::string& support_id, const std::set<std::string>& protect = {},
+                      const Deadline& deadline = {}) const;
+
+  /// Object poses for `object` set down inside `region` (its footprint inside the region's box,
+  /// its bottom on the region's floor, its yaw kept), nearest the region's centre first, clear of
+  /// the known objects other than the object itself.
+  std::vector<Eigen::Isometry3d> SuggestPlacements(const worldmodel::ObjectModel& object,
+                                                   const worldmodel::Region& region) const;
+
+  /// The held object of a grasp of `object`.
+  static HeldObject Held(const worldmodel::ObjectModel& object, const Grasp& grasp);
+
+  const CollisionChecker& checker() const { return checker_; }
+  const RightArmIk& ik() const { return ik_; }
+  const worldmodel::WorldModel& world() const { return world_; }
+  const PickPlaceParams& params() const { return params_; }
+
+ private:
+  ArmMotion PlanPickTier(const RobotState& current, const worldmodel::ObjectModel& object,
+                         const std::set<std::string>& ignore, const Deadline& deadline) const;
+  ArmMotion PlanPlaceTier(const RobotState& current, const std::vector<Eigen::Isometry3d>& targets,
+                          const std::string& support_id, const std::set<std::string>& ignore,
+                          const Deadline& deadline) const;
+  std::vector<worldmodel::ArmJoints> FreeSolutions(const RobotState& like,
+                                                   const Eigen::Isometry3d& X_base_tool,
+                                                   const CollisionQuery& query) const;
+  std::vector<std::string> CollidingMovables(const ArmMotion& motion, const RobotState& current,
+                                             const std::string& handled) const;
+
+  const worldmodel::WorldModel& world_;
+  PickPlaceParams params_;
+  CollisionChecker checker_;
+  RightArmIk ik_;
+};
+
+}  // namespace pickplace::planning::motion

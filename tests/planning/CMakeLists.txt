@@ -1,0 +1,2 @@
+add_subdirectory(hpn)
+add_subdirectory(motion)

@@ -1,0 +1,277 @@
+// Motion planning on the swap scene's ground-truth world model: moves, straight lines, grasps,
+// picks and places with their tiers, and trajectory validity.
+#include "planning/motion/pick_place.h"
+
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "planning/motion/trajectory_validity.h"
+#include "worldmodel/pose.h"
+#include "worldmodel/robot/pr2_model.h"
+#include "worldmodel/scene_yaml.h"
+#include "worldmodel/world_from_scene.h"
+
+namespace pickplace::planning::motion {
+namespace {
+
+using worldmodel::ArmJoints;
+
+struct SwapWorld {
+  worldmodel::Scene scene = worldmodel::LoadScene(PICKPLACE_DATASETS_DIR "/scenes/swap.yaml");
+  worldmodel::WorldModel world = worldmodel::WorldModelFromScene(scene);
+  std::vector<worldmodel::Region> regions = worldmodel::RegionsInBase(scene);
+
+  RobotState Start() const {
+    RobotState s;
+    s.torso_m = scene.robot.torso_m;
+    s.q = scene.robot.right_arm;
+    return s;
+  }
+  const worldmodel::Region& Region(const std::string& name) const {
+    for (const auto& r : regions) {
+      if (r.name == name) return r;
+    }
+    throw std::runtime_error("no region " + name);
+  }
+};
+
+const SwapWorld& Swap() {
+  static const SwapWorld* w = new SwapWorld();
+  return *w;
+}
+
+// The densest independent check: every 2 mm of robot motion, with the exact checker.
+bool DenselyFree(const CollisionChecker& checker, const RobotState& like, const ArmPath& path,
+                 const CollisionQuery& query) {
+  return PathIsValid(checker, like, path, query, 0.002);
+}
+
+TEST(MotionTypesTest, DisplacementBoundCoversEverySphereCentre) {
+  std::mt19937 rng(5);
+  const auto& joints = worldmodel::Pr2RightArmJoints();
+  for (int trial = 0; trial < 2000; ++trial) {
+    ArmJoints q, dq, q2;
+    for (int j = 0; j < 7; ++j) {
+      const double lo = joints[j].continuous ? -M_PI : joints[j].lower;
+      const double hi = joints[j].continuous ? M_PI : joints[j].upper;
+      q[j] = std::uniform_real_distribution<double>(lo, hi)(rng);
+      dq[j] = std::uniform_real_distribution<double>(-0.05, 0.05)(rng);
+      q2[j] = q[j] + dq[j];
+    }
+    const auto a = worldmodel::RightArmSpheres(0.1, q), b = worldmodel::RightArmSpheres(0.1, q2);
+    ASSERT_EQ(a.size(), b.size());
+    double moved = 0.0;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      moved = std::max(moved, (a[i].centre - b[i].centre).norm());
+    const Eigen::Vector3d t0 = worldmodel::RightArmToolPose(0.1, q).translation();
+    const Eigen::Vector3d t1 = worldmodel::RightArmToolPose(0.1, q2).translation();
+    moved = std::max(moved, (t0 - t1).norm());
+    EXPECT_LE(moved, MaxPointDisplacementM(dq, 0.0) + 1e-12) << "trial " << trial;
+  }
+  EXPECT_EQ(DenseSteps(ArmJoints{}, ArmJoints{}, 0.01), 1);
+  EXPECT_GT(DenseSteps(ArmJoints{}, ArmJoints{1, 0, 0, 0, 0, 0, 0}, 0.01), 100);
+}
+
+TEST(PlanMoveTest, ReachesIntoTheCabinetWithADenselyFreePath) {
+  const SwapWorld& w = Swap();
+  const CollisionChecker checker(w.world.collision_map);
+  const RightArmIk ik;
+  const RobotState start = w.Start();
+  ASSERT_FALSE(checker.InCollision(start));
+  // The pre-grasp of the box in front: 20 cm back along the approach from its middle.
+  const auto grasps = SuggestGrasps(*w.world.FindObject("thing1"), w.world);
+  ASSERT_FALSE(grasps.empty());
+  Eigen::Isometry3d X = grasps.front().X_base_tool;
+  X.translation() -= 0.2 * ApproachDirection().normalized();
+  const auto goal = ik.SolveNearest(start.torso_m, X, start.q);
+  ASSERT_TRUE(goal);
+  const MoveResult r = PlanMove(checker, start, *goal, {});
+  ASSERT_EQ(r.status, MotionStatus::kSolved) << MotionStatusName(r.status);
+  ASSERT_GE(r.path.size(), 2u);
+  EXPECT_EQ(r.path.front(), start.q);
+  EXPECT_EQ(r.path.back(), *goal);
+  EXPECT_TRUE(DenselyFree(checker, start, r.path, {}));
+}
+
+TEST(PlanMoveTest, StatusesForBadStartsGoalsAndDeadlines) {
+  const SwapWorld& w = Swap();
+  const CollisionChecker checker(w.world.collision_map);
+  const RightArmIk ik;
+  const RobotState start = w.Start();
+  // A configuration with the gripper inside the table top.
+  Eigen::Isometry3d in_table = Eigen::Isometry3d::Identity();
+  in_table.translation() = Eigen::Vector3d(0.75, -0.45, w.world.table->height_m - 0.01);
+  const auto q_table = ik.SolveNearest(start.torso_m, in_table, start.q);
+  ASSERT_TRUE(q_table);
+  ASSERT_TRUE(checker.InCollision(RobotState{start.torso_m, *q_table, 0.09, std::nullopt}));
+  EXPECT_EQ(PlanMove(checker, start, *q_table, {}).status, MotionStatus::kGoalInCollision);
+  RobotState bad = start;
+  bad.q = *q_table;
+  EXPECT_EQ(PlanMove(checker, bad, start.q, {}).status, MotionStatus::kStartInCollision);
+  MoveParams unknown;
+  unknown.planner = "NoSuchPlanner";
+  EXPECT_THROW(PlanMove(checker, start, start.q, {}, unknown), std::invalid_argument);
+  ArmJoints nan = start.q;
+  nan[2] = std::nan("");
+  EXPECT_THROW(PlanMove(checker, start, nan, {}), std::invalid_argument);
+  EXPECT_EQ(MovePlannerNames().size(), 14u);
+}
+
+TEST(StraightLineTest, TheToolFollowsTheLineAndReportsWhatItAchieved) {
+  const SwapWorld& w = Swap();
+  const CollisionChecker checker(w.world.collision_map);
+  const RightArmIk ik;
+  // In free space above the table's right side the whole 20 cm line works.
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = Eigen::Vector3d(0.55, -0.5, 1.05);
+  const auto q = ik.SolveNearest(0.02, X, w.Start().q);
+  ASSERT_TRUE(q);
+  RobotState from{0.02, *q, 0.09, std::nullopt};
+  const StraightLineResult r = PlanStraightLine(ik, checker, from, RetreatDirection(), {});
+  ASSERT_EQ(r.status, MotionStatus::kSolved);
+  EXPECT_NEAR(r.achieved_length_m, 0.2, 1e-9);
+  EXPECT_NEAR(r.fraction, 1.0, 1e-9);
+  const Eigen::Vector3d d = RetreatDirection().normalized();
+  for (std::size_t i = 0; i < r.path.size(); ++i) {
+    const Eigen::Vector3d p = worldmodel::RightArmToolPose(0.02, r.path[i]).translation();
+    const Eigen::Vector3d off = p - X.translation();
+    EXPECT_NEAR((off - off.dot(d) * d).norm(), 0.0, 1e-5);  // on the line
+    EXPECT_NEAR(off.dot(d), std::min(0.2, 0.01 * i), 1e-5);
+  }
+  // Down towards the table from 7 cm above it: the gripper's spheres reach the top within 5 cm.
+  X.translation() = Eigen::Vector3d(0.75, -0.55, w.world.table->height_m + 0.07);
+  const auto q2 = ik.SolveNearest(0.02, X, w.Start().q);
+  ASSERT_TRUE(q2);
+  const StraightLineResult down =
+      PlanStraightLine(ik, checker, {0.02, *q2, 0.09, std::nullopt}, -Eigen::Vector3d::UnitZ(), {});
+  EXPECT_EQ(down.status, MotionStatus::kTooShort);
+  EXPECT_LT(down.achieved_length_m, 0.05);
+  EXPECT_NEAR(down.fraction, down.achieved_length_m / 0.2, 1e-12);
+  // The approach is solved backwards and ends where it was asked to.
+  const StraightLineResult a = PlanApproach(ik, checker, from, ApproachDirection(), {});
+  ASSERT_EQ(a.status, MotionStatus::kSolved);
+  EXPECT_EQ(a.path.back(), from.q);
+  EXPECT_THROW(PlanStraightLine(ik, checker, from, Eigen::Vector3d::Zero(), {}),
+               std::invalid_argument);
+}
+
+TEST(GraspsTest, ForwardGraspAtTheMiddleFirstAndTopGraspsOnlyWithHeadroom) {
+  const SwapWorld& w = Swap();
+  const worldmodel::ObjectModel& box = *w.world.FindObject("thing1");
+  const auto grasps = SuggestGrasps(box, w.world);
+  ASSERT_FALSE(grasps.empty());
+  EXPECT_EQ(grasps.front().name, "forward");
+  EXPECT_NEAR((grasps.front().X_base_tool.translation() - box.box.center()).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(
+      (grasps.front().X_base_tool.linear().col(0) - ApproachDirection().normalized()).norm(), 0.0,
+      1e-9);
+  for (const auto& g : grasps) {
+    EXPECT_LE(g.width_m, GraspParams().max_width_m);
+    EXPECT_NE(g.name.rfind("top", 0), 0u) << "the shelf is 20 cm above the box";
+    // X_tool_object maps the tool to the object's pose.
+    EXPECT_TRUE((g.X_base_tool * g.X_tool_object).isApprox(ObjectPose(box), 1e-12));
+  }
+  // The same box on the open table gets top grasps too; one 12 cm wide cannot be grasped.
+  worldmodel::ObjectModel open = box;
+  open.box =
+      worldmodel::OrientedBox(worldmodel::MakePose(0.7, -0.55, 0.7875), box.box.half_extents());
+  const auto open_grasps = SuggestGrasps(open, w.world);
+  EXPECT_TRUE(std::any_of(open_grasps.begin(), open_grasps.end(),
+                          [](const Grasp& g) { return g.name == "top"; }));
+  worldmodel::ObjectModel wide = open;
+  wide.box = worldmodel::OrientedBox(open.box.pose(), {0.06, 0.06, 0.04});
+  EXPECT_TRUE(SuggestGrasps(wide, w.world).empty());
+}
+
+TEST(PickPlaceTest, PickTheBoxInFrontCollisionFree) {
+  const SwapWorld& w = Swap();
+  const PickPlacePlanner planner(w.world);
+  const ArmMotion m = planner.PlanPick(w.Start(), "thing1");
+  ASSERT_EQ(m.status, MotionStatus::kSolved) << m.reason;
+  EXPECT_EQ(m.tier, SuggestionTier::kCollisionFree);
+  EXPECT_TRUE(m.colliding_objects.empty());
+  ASSERT_EQ(m.segments.size(), 3u);
+  EXPECT_EQ(m.segments[0].name, "move");
+  EXPECT_EQ(m.segments[1].name, "approach");
+  EXPECT_EQ(m.segments[2].name, "lift");
+  EXPECT_EQ(m.segments[0].path.front(), w.Start().q) << "a motion starts where the arm is";
+  EXPECT_GE(m.segments[1].achieved_length_m, 0.05);
+  // The grasp configuration puts the tool at the grasp.
+  const Eigen::Isometry3d X =
+      worldmodel::RightArmToolPose(w.Start().torso_m, m.segments[1].path.back());
+  EXPECT_TRUE(X.isApprox(m.grasp->X_base_tool, 1e-5));
+  // The move is densely free of everything.
+  EXPECT_TRUE(DenselyFree(planner.checker(), w.Start(), m.segments[0].path, {}));
+}
+
+TEST(PickPlaceTest, TheCanBehindTheBoxNeedsTierTwoAndNamesTheBox) {
+  const SwapWorld& w = Swap();
+  const PickPlacePlanner planner(w.world);
+  const ArmMotion m = planner.PlanPick(w.Start(), "thing0");
+  ASSERT_EQ(m.status, MotionStatus::kSolved) << m.reason;
+  EXPECT_EQ(m.tier, SuggestionTier::kUnprotectedMovables);
+  EXPECT_EQ(m.colliding_objects, std::vector<std::string>{"thing1"});
+  // Protecting the box leaves only tier 3, which still names it.
+  const ArmMotion p = planner.PlanPick(w.Start(), "thing0", {"thing1"});
+  ASSERT_EQ(p.status, MotionStatus::kSolved) << p.reason;
+  EXPECT_EQ(p.tier, SuggestionTier::kAnyMovable);
+  EXPECT_EQ(p.colliding_objects, std::vector<std::string>{"thing1"});
+  EXPECT_THROW(planner.PlanPick(w.Start(), "nothing"), std::invalid_argument);
+}
+
+TEST(PickPlaceTest, PlaceTheBoxInAParkingSpace) {
+  const SwapWorld& w = Swap();
+  const PickPlacePlanner planner(w.world);
+  const ArmMotion pick = planner.PlanPick(w.Start(), "thing1");
+  ASSERT_EQ(pick.status, MotionStatus::kSolved) << pick.reason;
+  const worldmodel::ObjectModel& box = *w.world.FindObject("thing1");
+  RobotState holding = w.Start();
+  holding.q = pick.segments.back().path.back();
+  holding.held = PickPlacePlanner::Held(box, *pick.grasp);
+  holding.gripper_opening_m = pick.grasp->width_m;
+  const auto targets = planner.SuggestPlacements(box, w.Region("park_a"));
+  ASSERT_FALSE(targets.empty());
+  // The first placement is the region's centre, the box's bottom on the table.
+  const Eigen::Vector3d c = w.Region("park_a").box.center();
+  EXPECT_NEAR(targets.front().translation().x(), c.x(), 1e-9);
+  EXPECT_NEAR(targets.front().translation().y(), c.y(), 1e-9);
+  EXPECT_NEAR(targets.front().translation().z() - box.box.half_extents().z(),
+              w.world.table->height_m, 1e-6);
+  const ArmMotion place = planner.PlanPlace(holding, targets, "table");
+  ASSERT_EQ(place.status, MotionStatus::kSolved) << place.reason;
+  ASSERT_EQ(place.segments.size(), 3u);
+  EXPECT_EQ(place.segments[2].name, "retreat");
+  EXPECT_TRUE(place.segments[0].holding);
+  EXPECT_FALSE(place.segments[2].holding);
+  // Where the tool ends the approach, the held object sits at the placement.
+  const Eigen::Isometry3d X_tool =
+      worldmodel::RightArmToolPose(holding.torso_m, place.segments[1].path.back());
+  EXPECT_TRUE((X_tool * pick.grasp->X_tool_object).isApprox(place.X_base_object_placed, 1e-5));
+  EXPECT_THROW(planner.PlanPlace(w.Start(), targets, "table"), std::invalid_argument);
+}
+
+TEST(TrajectoryValidityTest, SweptVolumeNamesTheBlockerAndCaches) {
+  const SwapWorld& w = Swap();
+  const PickPlacePlanner planner(w.world);
+  const ArmMotion m = planner.PlanPick(w.Start(), "thing0");
+  ASSERT_EQ(m.status, MotionStatus::kSolved) << m.reason;
+  TrajectoryValidity validity(w.world.collision_map, 1);
+  const ArmPath approach = m.segments[1].path;
+  RobotState like = w.Start();
+  const SweptOverlaps& o = validity.Overlaps(like, approach, w.regions);
+  // Reaching for the can passes through the box and both goal locations.
+  EXPECT_NE(std::find(o.objects.begin(), o.objects.end(), "thing1"), o.objects.end());
+  EXPECT_NE(std::find(o.regions.begin(), o.regions.end(), "loc_front"), o.regions.end());
+  EXPECT_NE(std::find(o.regions.begin(), o.regions.end(), "loc_back"), o.regions.end());
+  EXPECT_EQ(std::find(o.regions.begin(), o.regions.end(), "park_b"), o.regions.end());
+  EXPECT_EQ(validity.cache_misses(), 1u);
+  validity.Overlaps(like, approach, w.regions);
+  EXPECT_EQ(validity.cache_hits(), 1u);
+  validity.Reset(2);
+  validity.Overlaps(like, approach, w.regions);
+  EXPECT_EQ(validity.cache_misses(), 2u);
+}
+
+}  // namespace
+}  // namespace pickplace::planning::motion
