@@ -2,7 +2,9 @@
 // thread, file I/O excluded; and the process's peak memory. Target (issue 3): <= 40 ms, < 200 MB.
 #include <sys/resource.h>
 
+#include <cstdio>
 #include <string>
+#include <vector>
 
 #include <benchmark/benchmark.h>
 
@@ -21,6 +23,7 @@ void BM_PerceptionUpdateSwap(benchmark::State& state) {
     last = r.timings;
     benchmark::DoNotOptimize(r);
   }
+  state.counters["crop_ms"] = last.crop_ms;
   state.counters["segmentation_ms"] = last.segmentation_ms;
   state.counters["collision_map_ms"] = last.collision_map_ms;
   rusage usage{};
@@ -34,4 +37,23 @@ BENCHMARK(BM_PerceptionUpdateSwap)
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// As the pickplace command runs it (TuneAllocatorForRepeatedFrames); --default-allocator
+// measures glibc's defaults instead (every frame's buffers are faulted in again).
+int main(int argc, char** argv) {
+  bool tune = true;
+  std::vector<char*> rest;
+  for (int i = 0; i < argc; ++i) {
+    if (std::string(argv[i]) == "--default-allocator") {
+      tune = false;
+    } else {
+      rest.push_back(argv[i]);
+    }
+  }
+  if (tune) pickplace::pipeline::TuneAllocatorForRepeatedFrames();
+  std::printf("allocator: %s\n", tune ? "tuned (as the pickplace command runs)" : "glibc defaults");
+  int n = static_cast<int>(rest.size());
+  benchmark::Initialize(&n, rest.data());
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

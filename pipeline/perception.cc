@@ -1,6 +1,9 @@
 #include "pipeline/perception.h"
 
 #include <chrono>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #include <cmath>
 #include <limits>
 
@@ -63,8 +66,11 @@ PerceptionResult Perception::Update(const SensorFrame& frame) {
       worldmodel::WorldModel{{}, {}, {}, worldmodel::CollisionMap(params_.collision_map), {}},
       {},
       {}};
+  // The cabinet fit takes the stereo and laser points in base_link, which the crop has already.
+  std::vector<Eigen::Vector3d> points_base = stereo.p_base;
+  points_base.insert(points_base.end(), last_laser_base_.begin(), last_laser_base_.end());
   r.segmentation = segmentation::SegmentScene(stereo.cloud, last_laser_ ? &*last_laser_ : nullptr,
-                                              params_.segmenter, previous_objects_);
+                                              params_.segmenter, previous_objects_, &points_base);
   r.world.table = r.segmentation.table;
   r.world.cabinet = r.segmentation.cabinet;
   r.world.objects = r.segmentation.objects;
@@ -87,6 +93,18 @@ PerceptionResult Perception::Update(const SensorFrame& frame) {
   previous_objects_ = r.world.objects;
   r.timings = {Ms(t0, t1), Ms(t1, t2), Ms(t2, t3), Ms(t0, t3)};
   return r;
+}
+
+bool TuneAllocatorForRepeatedFrames() {
+#if defined(__GLIBC__)
+  // 256 MB: above any buffer an update allocates, so none is mmapped (and unmapped) per frame;
+  // freed memory stays in the heap for the next frame instead of being trimmed.
+  const bool mmap_ok = mallopt(M_MMAP_THRESHOLD, 256 << 20) == 1;
+  const bool trim_ok = mallopt(M_TRIM_THRESHOLD, 512 << 20) == 1;
+  return mmap_ok && trim_ok;
+#else
+  return false;
+#endif
 }
 
 }  // namespace pickplace::pipeline

@@ -58,4 +58,11 @@ class Perception {
   std::vector<Eigen::Vector3d> last_laser_base_;  ///< its kept points in base_link
 };
 
+/// Keeps glibc from handing the per-frame buffers (several MB of clouds, samples and labels) back
+/// to the kernel after each update, which otherwise makes every frame fault them in again: raises
+/// the malloc mmap and trim thresholds (mallopt) for the whole process. Programs that run
+/// Perception::Update on a stream of frames call it once at start (the pickplace command does);
+/// perception_bench measures with and without it. Returns false where mallopt is unavailable.
+bool TuneAllocatorForRepeatedFrames();
+
 }  // namespace pickplace::pipeline

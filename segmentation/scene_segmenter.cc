@@ -169,7 +169,8 @@ bool IsRound(const ObjectModel& o) { return o.cylinder.has_value(); }
 SceneSegmentation SegmentScene(const worldmodel::PointCloud& stereo,
                                const worldmodel::PointCloud* laser,
                                const SceneSegmenterParams& params,
-                               const std::vector<ObjectModel>& previous) {
+                               const std::vector<ObjectModel>& previous,
+                               const std::vector<Eigen::Vector3d>* points_base) {
   const auto start = std::chrono::steady_clock::now();
   SceneSegmentation out;
   stereo.Validate();
@@ -235,16 +236,18 @@ SceneSegmentation SegmentScene(const worldmodel::PointCloud& stereo,
 
   if (params.build_cabinet) {
     std::vector<Eigen::Vector3d> pts;
-    pts.reserve(stereo.size() + (laser ? laser->size() : 0));
-    for (std::size_t i = 0; i < stereo.size(); ++i) {
-      if (stereo.points[i].allFinite()) pts.push_back(stereo.PointInBase(i));
-    }
-    if (laser) {
-      for (std::size_t i = 0; i < laser->size(); ++i) {
-        if (laser->points[i].allFinite()) pts.push_back(laser->PointInBase(i));
+    if (!points_base) {
+      pts.reserve(stereo.size() + (laser ? laser->size() : 0));
+      for (std::size_t i = 0; i < stereo.size(); ++i) {
+        if (stereo.points[i].allFinite()) pts.push_back(stereo.PointInBase(i));
+      }
+      if (laser) {
+        for (std::size_t i = 0; i < laser->size(); ++i) {
+          if (laser->points[i].allFinite()) pts.push_back(laser->PointInBase(i));
+        }
       }
     }
-    out.cabinet = BuildCabinet(*out.table, pts, params.cabinet);
+    out.cabinet = BuildCabinet(*out.table, points_base ? *points_base : pts, params.cabinet);
     if (!out.cabinet) out.notes.push_back("no cabinet: nothing stands above the table");
   }
 

@@ -65,10 +65,13 @@ struct SceneSegmentation {
 /// the cabinet and the movable objects, in base_link. Objects that match one of `previous`
 /// (same shape kind, centre within id_match_distance_m) keep its id; new ones get the smallest
 /// free `thing<N>`, numbered from the back of the cabinet to the front, then right to left.
-/// Throws std::invalid_argument for inconsistent clouds or parameters.
+/// `points_base`, when given, holds the finite stereo and laser points already in base_link (the
+/// perception pipeline has them); the cabinet fit uses them instead of transforming the clouds
+/// again. Throws std::invalid_argument for inconsistent clouds or parameters.
 SceneSegmentation SegmentScene(const worldmodel::PointCloud& stereo,
                                const worldmodel::PointCloud* laser,
                                const SceneSegmenterParams& params = {},
-                               const std::vector<worldmodel::ObjectModel>& previous = {});
+                               const std::vector<worldmodel::ObjectModel>& previous = {},
+                               const std::vector<Eigen::Vector3d>* points_base = nullptr);
 
 }  // namespace pickplace::segmentation

@@ -315,10 +315,11 @@ namespace {
 // True when a layer-2/3 cell is excused by the support-surface rule.
 bool NearSupport(const std::vector<KnownObject>& known, const CollisionExceptions& except,
                  const Eigen::Vector3d& cell_centre) {
-  if (!except.support_surface) return false;
-  for (const auto& k : known) {
-    if (k.id == *except.support_surface) {
-      return SignedDistance(k.shape, cell_centre) <= except.support_band_m;
+  for (const auto* id : {&except.support_surface, &except.noise_surface}) {
+    if (!*id) continue;
+    for (const auto& k : known) {
+      if (k.id == **id && SignedDistance(k.shape, cell_centre) <= except.support_band_m)
+        return true;
     }
   }
   return false;

@@ -58,6 +58,10 @@ struct CollisionExceptions {
   /// object is ignored, and so are stereo and laser cells within `support_band_m` above it.
   std::optional<std::string> support_surface;
   double support_band_m = 0.02;
+  /// Stray stereo points and laser cells within `support_band_m` above this known object are
+  /// excused, while the object itself still collides: the fingers grasping an object that stands
+  /// on it work where the table-top noise lies (the placing rule above, extended to the grasp).
+  std::optional<std::string> noise_surface;
   /// Layers to skip entirely.
   bool ignore_laser_points = false;
 };

@@ -143,6 +143,26 @@ TEST(CollisionMapTest, NamedExceptionsExcuseExactlyWhatTheySay) {
   EXPECT_TRUE(map.CheckSphere({0.9, -0.1, 0.8}, 0.01, place).has_value());
 }
 
+// Fingers near the table top: the noise-surface rule excuses the stray point above the table but
+// not the table itself.
+TEST(CollisionMapTest, NoiseSurfaceExcusesStrayPointsButNotTheSurface) {
+  const CollisionMap map = MapWithLayers();
+  const Eigen::Vector3d near_stray(1.105, 0.205, 0.775);  // 1 cm above the stray point
+  const auto hit = map.CheckSphere(near_stray, 0.012);
+  ASSERT_TRUE(hit.has_value());
+  EXPECT_EQ(hit->layer, CollisionLayer::kStereoPoints);
+  CollisionExceptions fingers;
+  fingers.noise_surface = "table";
+  EXPECT_FALSE(map.CheckSphere(near_stray, 0.012, fingers).has_value());
+  // The table still collides under the rule.
+  const auto table = map.CheckSphere({1.0, 0.0, 0.755}, 0.01, fingers);
+  ASSERT_TRUE(table.has_value());
+  EXPECT_EQ(table->object_id, "table");
+  // A stray point above the band is not excused.
+  fingers.support_band_m = 0.005;
+  EXPECT_TRUE(map.CheckSphere(near_stray, 0.012, fingers).has_value());
+}
+
 TEST(CollisionMapTest, SphereQueriesAgreeWithBruteForce) {
   const CollisionMap map = MapWithLayers();
   const auto stereo = map.StereoVoxelCentres();
