@@ -243,7 +243,7 @@ int RunPlanMotion(const std::vector<std::string>& args) {
     j.EndArray();
     j.EndObject();
     // Picture frames: every waypoint of the straight lines, a few of the move.
-    const std::size_t stride = s.name == "move" ? std::max<std::size_t>(1, s.path.size() / 4) : 4;
+    const std::size_t stride = s.name == "move" ? std::max<std::size_t>(1, s.path.size() / 3) : 5;
     for (std::size_t i = 0; i < s.path.size(); ++i) {
       const Eigen::Isometry3d X_tool = worldmodel::RightArmToolPose(start.torso_m, s.path[i]);
       tool_path.push_back(X_tool.translation());
@@ -269,11 +269,14 @@ int RunPlanMotion(const std::vector<std::string>& args) {
   const std::string out = p.Get("out");
   std::ofstream(out + "/motion.json") << j.str();
   const Eigen::Vector3d target = object->box.center();
-  drivers::WriteMotionPicture(world.collision_map.known_objects(), frames, tool_path,
-                              {{"move", SegmentColour("move")},
-                               {"approach", SegmentColour("approach")},
-                               {p.Has("pick") ? "lift" : "retreat", SegmentColour("lift")}},
-                              drivers::ViewFromRobotSide(target, 1.4, 0.35), out + "/motion.png");
+  drivers::WriteMotionPicture(
+      world.collision_map.known_objects(), frames, tool_path,
+      {{"move", SegmentColour("move")},
+       {"approach", SegmentColour("approach")},
+       {p.Has("pick") ? "lift" : "retreat", SegmentColour("lift")}},
+      // From behind the robot's right shoulder, high up: the reach
+      // into the compartment through its open front.
+      drivers::LookAtView(target + Eigen::Vector3d(-1.1, -0.6, 0.9), target), out + "/motion.png");
   if (motion.status != pm::MotionStatus::kSolved) {
     std::fprintf(stderr, "pickplace plan-motion: %s: %s (wrote %s/motion.json)\n",
                  pm::MotionStatusName(motion.status), motion.reason.c_str(), out.c_str());

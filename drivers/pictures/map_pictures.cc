@@ -125,12 +125,7 @@ void DrawEdges(Canvas& canvas, const worldmodel::Shape& shape, const cv::Scalar&
 
 }  // namespace
 
-PictureView ViewFromRobotSide(const Eigen::Vector3d& target, double distance_m,
-                              double elevation_rad) {
-  // Behind the target along -x of base_link, raised: the robot's own point of view, pulled back.
-  const Eigen::Vector3d eye = target + distance_m * Eigen::Vector3d(-std::cos(elevation_rad),
-                                                                    0.25 * std::cos(elevation_rad),
-                                                                    std::sin(elevation_rad));
+PictureView LookAtView(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
   const Eigen::Vector3d z = (target - eye).normalized();
   const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();  // image right
   const Eigen::Vector3d y = z.cross(x);                                      // image down
@@ -140,6 +135,15 @@ PictureView ViewFromRobotSide(const Eigen::Vector3d& target, double distance_m,
   view.X_base_camera.linear().col(2) = z;
   view.X_base_camera.translation() = eye;
   return view;
+}
+
+PictureView ViewFromRobotSide(const Eigen::Vector3d& target, double distance_m,
+                              double elevation_rad) {
+  // Behind the target along -x of base_link, raised: the robot's own point of view, pulled back.
+  const Eigen::Vector3d eye = target + distance_m * Eigen::Vector3d(-std::cos(elevation_rad),
+                                                                    0.25 * std::cos(elevation_rad),
+                                                                    std::sin(elevation_rad));
+  return LookAtView(eye, target);
 }
 
 void WriteCollisionMapPicture(const worldmodel::CollisionMap& map, const PictureView& view,
@@ -194,12 +198,13 @@ void WriteMotionPicture(const std::vector<worldmodel::KnownObject>& objects,
                         const std::vector<std::pair<std::string, worldmodel::Rgb>>& legend,
                         const PictureView& view, const std::string& path) {
   Canvas canvas(view);
+  // Known objects as a sparse dotted surface, so that the arm shows through the cabinet's walls.
   for (const auto& o : objects) {
-    for (const auto& p : worldmodel::SampleShapeSurface(o.shape, 0.004))
-      canvas.Splat(p, 0.004, kGreen);
+    for (const auto& p : worldmodel::SampleShapeSurface(o.shape, 0.012))
+      canvas.Splat(p, 0.003, kGreen);
   }
   // Sphere surfaces on a Fibonacci lattice, sparse enough to see through a little.
-  constexpr int kSpherePoints = 90;
+  constexpr int kSpherePoints = 60;
   const double golden = M_PI * (3.0 - std::sqrt(5.0));
   for (const auto& f : frames) {
     const cv::Vec3b bgr(f.colour.b, f.colour.g, f.colour.r);

@@ -27,6 +27,9 @@ struct PictureView {
 PictureView ViewFromRobotSide(const Eigen::Vector3d& target_base, double distance_m = 1.6,
                               double elevation_rad = 0.55);
 
+/// A view from `eye` looking at `target` (both in base_link), image up towards +z.
+PictureView LookAtView(const Eigen::Vector3d& eye, const Eigen::Vector3d& target);
+
 /// Writes the collision map as a PNG: known objects green, stereo voxels grey, laser-only cells
 /// magenta (the seed's Figure 1). Throws PictureError when the file cannot be written.
 void WriteCollisionMapPicture(const worldmodel::CollisionMap& map, const PictureView& view,

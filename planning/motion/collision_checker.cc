@@ -31,7 +31,15 @@
 //   band applied per cell exactly as worldmodel::CollisionMap does. So the answer is the exact one
 //   except within 1e-9 m of touching, where it is "collision".
 // * A stereo or laser layer is declared hit without the exact test only when the upper bound
-//   (q + 1 mm + |p - v|) is below the radius and no support-surface rule applies.
+//   (q + 1 mm + |p - v|) is below the radius and no band rule (support or noise surface) applies;
+//   a yes/no query that excepts nothing may also stop at the coarse block's upper bound.
+// * A 2 x 2 x 2 coarse block stores the minimum of its cells over all channels: a smaller lower
+//   bound, used with the same test (so it never proves more than the fine cells would).
+// * The arm's sphere centres come from the checker's own kinematics and per-link templates, both
+//   checked against worldmodel at construction (to 1e-12 m, well inside the 1e-9 m band) and
+//   replaced by the worldmodel calls if they do not match.
+// * Outside the grid every test is exact, except beyond the obstacles' bounds grown by more than
+//   the stored range, where a sphere of radius below 255 mm has nothing within reach.
 
 namespace pickplace::planning::motion {
 namespace {
@@ -156,7 +164,9 @@ struct Rules {
   bool any_fixed_ignored = false;
   bool stereo = true;
   bool laser = true;
-  const Known* support = nullptr;  ///< the support surface, for the band rule
+  /// Every known object whose id is the support surface or the noise surface: stereo and laser
+  /// cells within support_band_m of one of them are excused (CollisionMap's band rule).
+  std::vector<const Known*> band_surfaces;
   double support_band_m = 0.0;
   /// Nothing excepted: the query's obstacles are exactly the grid's (upper bounds apply).
   bool complete = true;
@@ -250,10 +260,7 @@ struct LinkFrames {
 void FastArmFrames(const Eigen::Vector3d& pan_at_zero_torso, double torso_m,
                    const worldmodel::ArmJoints& q, LinkFrames* f) {
   double c[7], s[7];
-  for (int i = 0; i < 7; ++i) {
-    c[i] = std::cos(q[i]);
-    s[i] = std::sin(q[i]);
-  }
+  for (int i = 0; i < 7; ++i) internal::SinCos(q[i], &s[i], &c[i]);
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   Eigen::Vector3d p = pan_at_zero_torso + Eigen::Vector3d(0, 0, torso_m);
   PostRotateZ(R, c[0], s[0]);
@@ -338,8 +345,10 @@ struct CollisionChecker::Impl {
   // ---- queries ----
   Rules ResolveRules(const CollisionExceptions& except, const std::string* held_id) const;
   bool NearSupport(const Rules& rules, const Eigen::Vector3d& cell_centre) const {
-    return rules.support &&
-           worldmodel::SignedDistance(rules.support->shape, cell_centre) <= rules.support_band_m;
+    for (const Known* k : rules.band_surfaces) {
+      if (worldmodel::SignedDistance(k->shape, cell_centre) <= rules.support_band_m) return true;
+    }
+    return false;
   }
   /// Where p falls in the grid: the fine cell's index, the coarse block's index, the squared
   /// distance from p to the fine cell's centre; false outside the grid. Truncation instead of
@@ -634,7 +643,7 @@ void CollisionChecker::Impl::BuildArm() {
     if (truth.size() != list.size()) return;
     for (std::size_t k = 0; k < list.size(); ++k) {
       const Eigen::Vector3d c = p.X_base_link[list[k].frame] * list[k].local;
-      if ((c - truth[k].centre).norm() > 1e-9 || truth[k].link != list[k].link ||
+      if ((c - truth[k].centre).norm() > 1e-12 || truth[k].link != list[k].link ||
           std::abs(truth[k].radius_m - list[k].radius) > 1e-12) {
         return;
       }
@@ -688,8 +697,8 @@ void CollisionChecker::Impl::BuildBody() {
     if (truth.size() != boxes.size()) return;
     for (std::size_t i = 0; i < boxes.size(); ++i) {
       const auto b = boxes[i].At(t);
-      if ((b.center() - truth[i].center()).norm() > 1e-9 ||
-          (b.half_extents() - truth[i].half_extents()).norm() > 1e-9 ||
+      if ((b.center() - truth[i].center()).norm() > 1e-12 ||
+          (b.half_extents() - truth[i].half_extents()).norm() > 1e-12 ||
           (truth[i].pose().linear() - boxes[i].R).norm() > 1e-12) {
         return;
       }
@@ -734,13 +743,15 @@ Rules CollisionChecker::Impl::ResolveRules(const CollisionExceptions& except,
   r.stereo = !except.ignore_stereo_points;
   r.laser = !except.ignore_laser_points;
   r.support_band_m = except.support_band_m;
-  r.complete = r.stereo && r.laser && !except.support_surface;
-  const bool any_ids = !except.ignore_objects.empty() || except.support_surface || held_id;
+  r.complete = r.stereo && r.laser && !except.support_surface && !except.noise_surface;
+  const bool any_ids =
+      !except.ignore_objects.empty() || except.support_surface || except.noise_surface || held_id;
   if (!any_ids) return r;
   for (std::size_t i = 0; i < known.size(); ++i) {
     const std::string& id = known[i].id;
     const bool is_support = except.support_surface && *except.support_surface == id;
-    if (is_support && !r.support) r.support = &known[i];
+    const bool is_noise = except.noise_surface && *except.noise_surface == id;
+    if (is_support || is_noise) r.band_surfaces.push_back(&known[i]);
     if (is_support || except.ignore_objects.count(id) || (held_id && *held_id == id)) {
       r.ignored.Set(i);
       r.complete = false;
@@ -825,13 +836,14 @@ bool CollisionChecker::Impl::SphereWorldFine(const Eigen::Vector3d& p, double r,
   }
   // Layers 2 and 3.
   if (rules.stereo && (!q || !Free((*q)[kStereo], r, e))) {
-    const bool hit =
-        (q && !rules.support && CertainHit((*q)[kStereo], r, e)) || StereoExact(p, r, rules);
+    const bool hit = (q && rules.band_surfaces.empty() && CertainHit((*q)[kStereo], r, e)) ||
+                     StereoExact(p, r, rules);
     if (hit && sink(CollisionHit{CollisionLayer::kStereoPoints, ""})) return true;
   }
   if (rules.laser && (!q || !Free((*q)[kLaser], r, e))) {
-    const bool hit = (q && laser_factor > 0 && !rules.support && CertainHit((*q)[kLaser], r, e)) ||
-                     LaserExact(p, r, rules);
+    const bool hit =
+        (q && laser_factor > 0 && rules.band_surfaces.empty() && CertainHit((*q)[kLaser], r, e)) ||
+        LaserExact(p, r, rules);
     if (hit && sink(CollisionHit{CollisionLayer::kLaserPoints, ""})) return true;
   }
   return false;
@@ -1039,8 +1051,10 @@ CollisionChecker::CollisionChecker(const worldmodel::CollisionMap& map,
   s.grid_min_base = impl_->grid_box.lo.cast<double>() * impl_->cell_m;
   s.grid_max_base = (impl_->grid_box.lo + impl_->grid_box.size).cast<double>() * impl_->cell_m;
   s.grid_cells = impl_->grid_box.Count();
-  s.bytes = impl_->grid.size() * kChannels + impl_->stereo_bits.box().Count() / 8 * 2 +
+  s.bytes = impl_->grid.size() * kChannels + impl_->coarse.size() + impl_->coarse_hi.size() +
+            (impl_->stereo_bits.box().Count() + impl_->laser_bits.box().Count()) / 8 +
             (impl_->stereo_sparse.cells.size() + impl_->laser_sparse.cells.size()) * 40;
+  s.fast_kinematics = impl_->fast_fk;
   s.fast_spheres = impl_->fast_spheres;
   s.fast_body = impl_->fast_body;
   s.build_ms =

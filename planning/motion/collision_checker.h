@@ -28,8 +28,9 @@ struct RobotState {
 
 /// Which rules apply to a query (DESIGN.md section 3): one set for the arm and gripper (e.g. the
 /// fingers may touch the object being grasped), one for the held object (it may touch the support
-/// surface it is set on and ignore stray stereo points). The held object never collides with
-/// itself in layer 1.
+/// surface it is set on and ignore stray stereo points). The held object's id is always ignored
+/// in layer 1, for the held object and for the arm alike: the map's copy of the object in the hand
+/// is the object itself.
 struct CollisionQuery {
   worldmodel::CollisionExceptions arm;
   worldmodel::CollisionExceptions held;
@@ -69,10 +70,11 @@ struct CollisionCheckerStats {
   Eigen::Vector3d grid_min_base = Eigen::Vector3d::Zero();  ///< grid bounds in base_link
   Eigen::Vector3d grid_max_base = Eigen::Vector3d::Zero();
   std::size_t grid_cells = 0;
-  std::size_t bytes = 0;     ///< memory of the precomputed structures
-  double build_ms = 0.0;     ///< construction time
-  bool fast_spheres = true;  ///< arm spheres from a verified per-link template (else per query)
-  bool fast_body = true;     ///< body boxes from a verified torso-affine model (else per query)
+  std::size_t bytes = 0;        ///< memory of the precomputed structures
+  double build_ms = 0.0;        ///< construction time
+  bool fast_kinematics = true;  ///< the checker's own arm kinematics matched worldmodel's
+  bool fast_spheres = true;     ///< arm spheres from a verified per-link template (else per query)
+  bool fast_body = true;        ///< body boxes from a verified torso-affine model (else per query)
 };
 
 /// Checks robot configurations against a world model's three-layer collision map and the robot's
@@ -98,11 +100,13 @@ class CollisionChecker {
   CollisionChecker(const CollisionChecker&) = delete;
   CollisionChecker& operator=(const CollisionChecker&) = delete;
 
-  /// True when the state collides with anything the query does not except. The fast path.
+  /// True when the state collides with anything the query does not except. The fast path. Throws
+  /// std::invalid_argument for a non-finite torso, joint value or gripper opening.
   bool InCollision(const RobotState& state, const CollisionQuery& query = {}) const;
 
   /// Every collision of the state (one per robot part and world part), for reports and for the
-  /// tiered motion suggestion (which movable objects a motion runs through).
+  /// tiered motion suggestion (which movable objects a motion runs through). Throws as
+  /// InCollision.
   std::vector<CollisionContact> Contacts(const RobotState& state,
                                          const CollisionQuery& query = {}) const;
 

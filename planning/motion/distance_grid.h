@@ -154,6 +154,61 @@ class FastShapeDistance {
   Eigen::Vector3d lo_, hi_;
 };
 
+/// sin and cos of an angle (radians) together, within about 2e-16 of std::sin / std::cos for
+/// |angle| <= 100 (Cody-Waite reduction by pi/2, then the fdlibm minimax kernels on [-pi/4, pi/4]);
+/// larger angles go to std::sin / std::cos. Several times faster than libm's sincos here, which
+/// matters in the arm's forward kinematics (seven per collision check).
+inline void SinCos(double x, double* s, double* c) {
+  if (!(std::abs(x) <= 100.0)) {
+    *s = std::sin(x);
+    *c = std::cos(x);
+    return;
+  }
+  constexpr double kTwoOverPi = 0.63661977236758134308;
+  // pi/2 in two parts: the first with 33 significant bits, so that k * kPio2Hi is exact for
+  // |k| < 2^20 (fdlibm's pio2_1 and pio2_1t).
+  constexpr double kPio2Hi = 1.57079632673412561417e+00;
+  constexpr double kPio2Lo = 6.07710050650619224932e-11;
+  const long k = static_cast<long>(x * kTwoOverPi + (x >= 0 ? 0.5 : -0.5));
+  const double kd = static_cast<double>(k);
+  const double r = (x - kd * kPio2Hi) - kd * kPio2Lo;
+  const double z = r * r;
+  // fdlibm __kernel_sin / __kernel_cos coefficients.
+  const double sin_r =
+      r + r * z *
+              (-1.66666666666666324348e-01 +
+               z * (8.33333333332248946124e-03 +
+                    z * (-1.98412698298579493134e-04 +
+                         z * (2.75573137070700676789e-06 + z * (-2.50507602534068634195e-08 +
+                                                                z * 1.58969099521155010221e-10)))));
+  const double cos_r =
+      1.0 - 0.5 * z +
+      z * z *
+          (4.16666666666666019037e-02 +
+           z * (-1.38888888888741095749e-03 +
+                z * (2.48015872894767294178e-05 +
+                     z * (-2.75573143513906633035e-07 +
+                          z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+  switch (k & 3) {
+    case 0:
+      *s = sin_r;
+      *c = cos_r;
+      break;
+    case 1:
+      *s = cos_r;
+      *c = -sin_r;
+      break;
+    case 2:
+      *s = -sin_r;
+      *c = -cos_r;
+      break;
+    default:
+      *s = -cos_r;
+      *c = sin_r;
+      break;
+  }
+}
+
 /// Axis-aligned bounds of a shape.
 void ShapeBounds(const worldmodel::Shape& shape, Eigen::Vector3d* lo, Eigen::Vector3d* hi);
 

@@ -82,6 +82,21 @@ HeldObject PickPlacePlanner::Held(const worldmodel::ObjectModel& object, const G
 ArmMotion PickPlacePlanner::PlanPick(const RobotState& current, const std::string& object_id,
                                      const std::set<std::string>& protect,
                                      const Deadline& deadline) const {
+  return PlanPickImpl(current, object_id, protect, deadline, nullptr);
+}
+
+ArmMotion PickPlacePlanner::PlanPickWithGrasps(const RobotState& current,
+                                               const std::string& object_id,
+                                               const std::vector<Grasp>& grasps,
+                                               const std::set<std::string>& protect,
+                                               const Deadline& deadline) const {
+  return PlanPickImpl(current, object_id, protect, deadline, &grasps);
+}
+
+ArmMotion PickPlacePlanner::PlanPickImpl(const RobotState& current, const std::string& object_id,
+                                         const std::set<std::string>& protect,
+                                         const Deadline& deadline,
+                                         const std::vector<Grasp>* grasps) const {
   const auto t0 = std::chrono::steady_clock::now();
   const worldmodel::ObjectModel* object = world_.FindObject(object_id);
   if (!object)
@@ -92,7 +107,7 @@ ArmMotion PickPlacePlanner::PlanPick(const RobotState& current, const std::strin
   ArmMotion last;
   std::vector<std::string> log;
   for (const auto& [tier, ignore] : Tiers(world_, object_id, protect)) {
-    ArmMotion m = PlanPickTier(current, *object, ignore, deadline);
+    ArmMotion m = PlanPickTier(current, *object, ignore, deadline, grasps);
     m.tier = tier;
     for (auto& line : m.log) line = "tier " + std::to_string(static_cast<int>(tier)) + ", " + line;
     m.log.insert(m.log.begin(), log.begin(), log.end());
@@ -114,7 +129,8 @@ ArmMotion PickPlacePlanner::PlanPick(const RobotState& current, const std::strin
 ArmMotion PickPlacePlanner::PlanPickTier(const RobotState& current,
                                          const worldmodel::ObjectModel& object,
                                          const std::set<std::string>& ignore,
-                                         const Deadline& deadline) const {
+                                         const Deadline& deadline,
+                                         const std::vector<Grasp>* given) const {
   ArmMotion m;
   CollisionQuery move_q;
   move_q.arm.ignore_objects = ignore;
@@ -123,16 +139,21 @@ ArmMotion PickPlacePlanner::PlanPickTier(const RobotState& current,
     m.reason = "the arm's current configuration is in collision";
     return m;
   }
-  // Fingers may touch the object being grasped (DESIGN.md section 3); the lifted object may leave
-  // its support surface and ignores stray stereo points on it.
+  // Fingers may touch the object being grasped (DESIGN.md section 3), and the stray stereo points
+  // just above the surface it stands on (they work down there; the surface itself still
+  // collides); the lifted object may leave its support surface and ignores stray stereo points.
+  const std::string support = object.support.empty() ? std::string("table") : object.support;
   CollisionQuery grasp_q = move_q;
   grasp_q.arm.ignore_objects = With(ignore, object.id);
+  grasp_q.arm.noise_surface = support;
+  grasp_q.arm.support_band_m = params_.noise_band_m;
   CollisionQuery lift_q = grasp_q;
   lift_q.held.ignore_objects = ignore;
-  lift_q.held.support_surface = object.support.empty() ? std::string("table") : object.support;
+  lift_q.held.support_surface = support;
   lift_q.held.ignore_stereo_points = true;
 
-  std::vector<Grasp> grasps = SuggestGrasps(object, world_, params_.grasps);
+  std::vector<Grasp> grasps =
+      given != nullptr ? *given : SuggestGrasps(object, world_, params_.grasps);
   if (static_cast<int>(grasps.size()) > params_.max_grasps) grasps.resize(params_.max_grasps);
   if (grasps.empty()) {
     m.status = MotionStatus::kNoIk;
@@ -263,7 +284,11 @@ ArmMotion PickPlacePlanner::PlanPlaceTier(const RobotState& current,
   CollisionQuery place_q = move_q;
   place_q.held.support_surface = support_id;
   place_q.held.ignore_stereo_points = true;
-  const CollisionQuery retreat_q = move_q;  // released: the fingers may touch the object
+  place_q.arm.noise_surface = support_id;  // the fingers set it down among the table-top noise
+  place_q.arm.support_band_m = params_.noise_band_m;
+  CollisionQuery retreat_q = move_q;  // released: the fingers may touch the object
+  retreat_q.arm.noise_surface = support_id;
+  retreat_q.arm.support_band_m = params_.noise_band_m;
 
   const Eigen::Isometry3d X_tool_object = worldmodel::PoseOf(current.held->shape_tool);
   m.status = MotionStatus::kNoIk;

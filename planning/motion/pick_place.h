@@ -28,6 +28,10 @@ struct PickPlaceParams {
   /// Collision-free IK solutions tried per grasp or placement, nearest the current arm first.
   int max_ik_solutions = 3;
   int max_placements = 12;  ///< placement candidates sampled in a region
+  /// Grasping and setting down, the fingers ignore stereo and laser cells this close above the
+  /// support surface (the table still collides): stray stereo points reach 2.5 cm above a table
+  /// top, and a 1 cm voxel's centre lies up to half a voxel above its point.
+  double noise_band_m = 0.035;
   double placement_step_m = 0.02;
 };
 
@@ -80,6 +84,14 @@ class PickPlacePlanner {
                      const std::set<std::string>& protect = {},
                      const Deadline& deadline = {}) const;
 
+  /// PlanPick with the given grasps of `object_id` (best first) instead of SuggestGrasps': the
+  /// same tiers, each over these grasps only (the pickplace domain's SuggestGrasps binds one grasp
+  /// and its SuggestPickMotion plans with it). No grasps gives kNoIk. Throws as PlanPick.
+  ArmMotion PlanPickWithGrasps(const RobotState& current, const std::string& object_id,
+                               const std::vector<Grasp>& grasps,
+                               const std::set<std::string>& protect = {},
+                               const Deadline& deadline = {}) const;
+
   /// A place of the held object (current.held) at one of `targets` (object poses in base_link,
   /// best first), standing on `support_id`. Tiered like PlanPick.
   ArmMotion PlanPlace(const RobotState& current, const std::vector<Eigen::Isometry3d>& targets,
@@ -102,7 +114,11 @@ class PickPlacePlanner {
 
  private:
   ArmMotion PlanPickTier(const RobotState& current, const worldmodel::ObjectModel& object,
-                         const std::set<std::string>& ignore, const Deadline& deadline) const;
+                         const std::set<std::string>& ignore, const Deadline& deadline,
+                         const std::vector<Grasp>* grasps = nullptr) const;
+  ArmMotion PlanPickImpl(const RobotState& current, const std::string& object_id,
+                         const std::set<std::string>& protect, const Deadline& deadline,
+                         const std::vector<Grasp>* grasps) const;
   ArmMotion PlanPlaceTier(const RobotState& current, const std::vector<Eigen::Isometry3d>& targets,
                           const std::string& support_id, const std::set<std::string>& ignore,
                           const Deadline& deadline) const;

@@ -88,10 +88,16 @@ class BruteForce {
   bool Ignored(const KnownObject& k, const CollisionExceptions& e) const {
     return e.ignore_objects.count(k.id) || (e.support_surface && *e.support_surface == k.id);
   }
+  // The band rule: cells within the band of any known object named by the support or the noise
+  // surface are excused.
   bool NearSupport(const CollisionExceptions& e, const Eigen::Vector3d& c) const {
-    if (!e.support_surface) return false;
-    const KnownObject* k = map_.FindKnownObject(*e.support_surface);
-    return k && worldmodel::SignedDistance(k->shape, c) <= e.support_band_m;
+    for (const auto* id : {&e.support_surface, &e.noise_surface}) {
+      if (!*id) continue;
+      for (const auto& k : map_.known_objects()) {
+        if (k.id == **id && worldmodel::SignedDistance(k.shape, c) <= e.support_band_m) return true;
+      }
+    }
+    return false;
   }
   static double CubeDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& c, double h) {
     return ((p - c).cwiseAbs().array() - h).max(0.0).matrix().norm();
@@ -207,6 +213,7 @@ TEST_F(CollisionCheckerTest, TheSceneHasAllThreeLayers) {
   EXPECT_GT(map_->laser_cell_count(), 3000u);
   const auto s = checker_->stats();
   EXPECT_DOUBLE_EQ(s.cell_m, 0.01);
+  EXPECT_TRUE(s.fast_kinematics);
   EXPECT_TRUE(s.fast_spheres);
   EXPECT_TRUE(s.fast_body);
   // The grid holds the arm's reach from the shoulder for every torso value, clipped to the
@@ -276,7 +283,13 @@ TEST_F(CollisionCheckerTest, EachExceptionRemovesExactlyItsPart) {
   e = {};
   e.support_surface = "table";
   EXPECT_TRUE(checker_->SpheresInCollision({{on_thing1, 0.02, 0}}, e));
+  // The noise surface excuses the noise in its band but still collides itself.
+  e = {};
+  e.noise_surface = "table";
+  EXPECT_EQ(AsSet(checker_->SphereContacts(on_noise, r_noise, e)),
+            (std::set<std::pair<int, std::string>>{{1, "table"}}));
   // An unknown support id excuses nothing.
+  e = {};
   e.support_surface = "no_such_object";
   EXPECT_EQ(AsSet(checker_->SphereContacts(on_noise, r_noise, e)),
             (std::set<std::pair<int, std::string>>{{1, "table"}, {2, ""}}));
@@ -295,7 +308,9 @@ TEST_F(CollisionCheckerTest, BadSpheresThrow) {
 // under each exception set: the contacts must equal the brute force's (no false "free", and no
 // false contact farther than 1e-6 m from touching).
 TEST_F(CollisionCheckerTest, RandomSpheresAgreeWithBruteForce) {
-  std::vector<CollisionExceptions> rules(6);
+  std::vector<CollisionExceptions> rules(7);
+  rules[6].noise_surface = "table";
+  rules[6].support_band_m = 0.03;
   rules[1].ignore_stereo_points = true;
   rules[2].ignore_laser_points = true;
   rules[3].ignore_objects = {"thing1", "cabinet_left"};
@@ -423,7 +438,9 @@ std::set<ContactKey> BruteContacts(const BruteForce& brute, const RobotState& s,
 TEST_F(CollisionCheckerTest, RandomStatesAgreeWithBruteForce) {
   std::mt19937_64 rng(2024);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  std::vector<CollisionQuery> queries(4);
+  std::vector<CollisionQuery> queries(5);
+  queries[4].arm.noise_surface = "table";
+  queries[4].held.noise_surface = "cabinet_left";
   queries[1].arm.ignore_objects = {"thing1"};
   queries[1].held.support_surface = "table";
   queries[1].held.ignore_stereo_points = true;

@@ -167,6 +167,24 @@ TEST(FastShapeDistance, AgreesWithWorldmodelSignedDistance) {
   }
 }
 
+TEST(SinCos, AgreesWithLibm) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> small(-7.0, 7.0), large(-100.0, 100.0), huge(-1e6, 1e6);
+  for (int i = 0; i < 200000; ++i) {
+    const double x = i % 3 == 0 ? small(rng) : i % 3 == 1 ? large(rng) : huge(rng);
+    double s, c;
+    SinCos(x, &s, &c);
+    ASSERT_NEAR(s, std::sin(x), 1e-15) << x;
+    ASSERT_NEAR(c, std::cos(x), 1e-15) << x;
+  }
+  for (const double x : {0.0, -0.0, M_PI / 4, M_PI / 2, M_PI, -M_PI, 3 * M_PI / 4, 100.0, -100.0}) {
+    double s, c;
+    SinCos(x, &s, &c);
+    EXPECT_NEAR(s, std::sin(x), 1e-15) << x;
+    EXPECT_NEAR(c, std::cos(x), 1e-15) << x;
+  }
+}
+
 TEST(ShapeDistanceGrid, LowerBoundsTheDistance) {
   std::mt19937 rng(8);
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
