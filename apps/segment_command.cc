@@ -15,6 +15,9 @@ int RunSegment(const std::vector<std::string>& args) {
               "`label` field: 0 unassigned, 1 table, 2, 3, ... one per object.");
   p.AddPositional("CLOUD", "the input PCD", true);
   p.AddOption("out", "LABELS", "the labelled PCD to write", "labels.pcd");
+  p.AddOption("parts", "PARTS",
+              "also write the parts (the convex segments before they are joined into objects: a "
+              "mug and its handle) as a second labelled PCD");
   p.AddOption("frame", "camera|base",
               "camera: up is found from the dominant plane; base: the cloud's VIEWPOINT puts it in "
               "base_link and up is +z",
@@ -34,16 +37,22 @@ int RunSegment(const std::vector<std::string>& args) {
     params.frame = segmentation::WorkFrame::kBase;
     params.table.up = Eigen::Vector3d::UnitZ();
   }
+  params.objects.report_parts = p.Has("parts");
   const segmentation::SegmentationResult r = segmentation::Segment(in.cloud, params);
   drivers::WriteLabelledPcd(in.cloud, r.labels, p.Get("out"));
+  if (p.Has("parts")) {
+    drivers::WriteLabelledPcd(in.cloud, r.part_labels.empty() ? r.labels : r.part_labels,
+                              p.Get("parts"));
+  }
   if (r.status != segmentation::SegmentationStatus::kOk) {
     std::printf("%s: %s; every point is labelled 0\n", p.Get("CLOUD").c_str(),
                 segmentation::SegmentationStatusName(r.status).c_str());
     return 1;
   }
-  std::printf("%s: table and %zu object%s (%.1f ms); wrote %s\n", p.Get("CLOUD").c_str(),
-              r.objects.size(), r.objects.size() == 1 ? "" : "s", r.timings.total_ms,
-              p.Get("out").c_str());
+  std::printf("%s: table and %zu object%s", p.Get("CLOUD").c_str(), r.objects.size(),
+              r.objects.size() == 1 ? "" : "s");
+  if (p.Has("parts")) std::printf(" of %zu parts", r.diagnostics.part_count);
+  std::printf(" (%.1f ms); wrote %s\n", r.timings.total_ms, p.Get("out").c_str());
   return 0;
 }
 

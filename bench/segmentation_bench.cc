@@ -202,7 +202,13 @@ struct Tally {
   std::vector<double> times_ms;
 };
 
-using Method = std::function<std::vector<std::uint32_t>(const Scene&)>;
+// A method's answer: per-point object labels, and optionally a second, finer level (parts) from
+// the same run, which the per-part score then uses.
+struct Labelling {
+  std::vector<std::uint32_t> labels;
+  std::vector<std::uint32_t> part_labels;
+};
+using Method = std::function<Labelling(const Scene&)>;
 
 // Runs `method` `repeats` times on every scene and scores the last run; per-scene time is the
 // median of the runs.
@@ -210,13 +216,14 @@ std::vector<Tally> Evaluate(const std::vector<Scene>& scenes, const Method& meth
   std::vector<Tally> tally(kCategories + 1);
   for (const Scene& scene : scenes) {
     std::vector<double> runs;
-    std::vector<std::uint32_t> labels;
+    Labelling answer;
     for (int r = 0; r < repeats; ++r) {
       const auto start = Clock::now();
-      labels = method(scene);
+      answer = method(scene);
       runs.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
     }
     const auto& truth = scene.data.labels;
+    const std::vector<std::uint32_t>& labels = answer.labels;
     const double iou = pickplace::segmentation::MaskIou(
         pickplace::segmentation::TableMask(labels), pickplace::segmentation::MosdTableMask(truth));
     const std::vector<std::uint32_t> predicted = pickplace::segmentation::ObjectSegments(labels);
@@ -226,7 +233,9 @@ std::vector<Tally> Evaluate(const std::vector<Scene>& scenes, const Method& meth
             .score;
     const DetectionScore part =
         MatchSegments(pickplace::segmentation::MosdObjectSegments(truth, MosdLevel::kPart),
-                      predicted)
+                      answer.part_labels.empty()
+                          ? predicted
+                          : pickplace::segmentation::ObjectSegments(answer.part_labels))
             .score;
     for (int k : {scene.category, kCategories}) {
       tally[k].table_iou_sum += iou;
@@ -289,17 +298,24 @@ int main(int argc, char** argv) {
   parts_params.objects.merge_occluded = false;
   parts_params.objects.join_containers = false;
   parts_params.objects.appendage_max_points = 0;
+  pickplace::segmentation::SegmentationParams two_level_params;
+  two_level_params.objects.report_parts = true;
   const Method ours = [&](const Scene& s) {
-    return pickplace::segmentation::Segment(s.data.cloud, ours_params).labels;
+    return Labelling{pickplace::segmentation::Segment(s.data.cloud, ours_params).labels, {}};
+  };
+  const Method two_level = [&](const Scene& s) {
+    auto r = pickplace::segmentation::Segment(s.data.cloud, two_level_params);
+    return Labelling{std::move(r.labels), std::move(r.part_labels)};
   };
   const Method parts = [&](const Scene& s) {
-    return pickplace::segmentation::Segment(s.data.cloud, parts_params).labels;
+    return Labelling{pickplace::segmentation::Segment(s.data.cloud, parts_params).labels, {}};
   };
-  const Method anchor = [](const Scene& s) { return AnchorSegment(s.pcl); };
+  const Method anchor = [](const Scene& s) { return Labelling{AnchorSegment(s.pcl), {}}; };
 
   const std::vector<Tally> ours_tally = Evaluate(scenes, ours, repeats);
   const std::vector<Tally> anchor_tally = Evaluate(scenes, anchor, repeats);
   const std::vector<Tally> parts_tally = Evaluate(scenes, parts, 1);
+  const std::vector<Tally> two_level_tally = Evaluate(scenes, two_level, repeats);
 
   std::printf(
       "mOSD learn set, %zu organized 640x480 clouds; detections at IoU >= 0.5, one-to-one; "
@@ -313,6 +329,10 @@ int main(int argc, char** argv) {
               "IoU", "P", "R", "F1", "P", "R", "F1", "ms/cloud");
   PrintRows("ours", ours_tally, true);
   PrintRows("anchor (PCL)", anchor_tally, true);
+  std::printf(
+      "\nours, two levels from one run (report_parts: objects scored per object, their parts "
+      "before the joins scored per part):\n");
+  PrintRows("ours (2-level)", two_level_tally, true);
   std::printf("\nours, parts mode (occlusion, container and appendage joins off), same scoring:\n");
   PrintRows("ours (parts)", parts_tally, false);
 

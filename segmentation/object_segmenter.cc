@@ -616,6 +616,10 @@ ObjectSamples SegmentObjectsInSamples(const SurfaceSamples& s, const TableSample
     if (piece_of_sample[i] >= 0) segment_of_sample[i] = segment_of_piece[piece_of_sample[i]];
   }
 
+  // The parts: the convex segments before the joins.
+  const std::vector<std::int32_t> part_segment_of_sample =
+      params.report_parts ? segment_of_sample : std::vector<std::int32_t>{};
+
   // 6. Segments of one object that no convex connection joins.
   if (segment_count > 1) {
     PairCounts segment_pairs;
@@ -634,36 +638,43 @@ ObjectSamples SegmentObjectsInSamples(const SurfaceSamples& s, const TableSample
   }
 
   // 7. Objects: segments with enough points that rise above the table (not a patch of table
-  // seen through a handle), by decreasing size.
-  std::vector<std::uint64_t> points(n, 0);
-  std::vector<std::uint32_t> samples_in(n, 0), samples_above(n, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::int32_t g = segment_of_sample[i];
-    if (g < 0) continue;
-    points[g] += s.point_count[i];
-    ++samples_in[g];
-    if (plane.SignedDistance(s.position[i].cast<double>()) > params.min_object_height_m) {
-      ++samples_above[g];
+  // seen through a handle), by decreasing size. The parts, when asked for, by the same rules.
+  const auto number = [&](const std::vector<std::int32_t>& group_of_sample,
+                          std::vector<std::int32_t>& id_of_sample) {
+    std::vector<std::uint64_t> points(n, 0);
+    std::vector<std::uint32_t> samples_in(n, 0), samples_above(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::int32_t g = group_of_sample[i];
+      if (g < 0) continue;
+      points[g] += s.point_count[i];
+      ++samples_in[g];
+      if (plane.SignedDistance(s.position[i].cast<double>()) > params.min_object_height_m) {
+        ++samples_above[g];
+      }
     }
-  }
-  std::vector<std::int32_t> order;
-  for (std::size_t g = 0; g < n; ++g) {
-    if (points[g] > 0 && points[g] >= static_cast<std::uint64_t>(params.min_object_points) &&
-        samples_above[g] >= std::max(3.0, 0.02 * samples_in[g])) {
-      order.push_back(static_cast<std::int32_t>(g));
+    std::vector<std::int32_t> order;
+    for (std::size_t g = 0; g < n; ++g) {
+      if (points[g] > 0 && points[g] >= static_cast<std::uint64_t>(params.min_object_points) &&
+          samples_above[g] >= std::max(3.0, 0.02 * samples_in[g])) {
+        order.push_back(static_cast<std::int32_t>(g));
+      }
     }
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::int32_t a, std::int32_t b) { return points[a] > points[b]; });
+    std::vector<std::int32_t> id_of_group(n, -1);
+    for (std::size_t k = 0; k < order.size(); ++k)
+      id_of_group[order[k]] = static_cast<std::int32_t>(k);
+    id_of_sample.assign(n, -1);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (group_of_sample[i] >= 0) id_of_sample[i] = id_of_group[group_of_sample[i]];
+    }
+    return order.size();
+  };
+  const std::size_t objects = number(segment_of_sample, out.object_of_sample);
+  if (params.report_parts) {
+    out.part_count = number(part_segment_of_sample, out.part_of_sample);
   }
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::int32_t a, std::int32_t b) { return points[a] > points[b]; });
-  std::vector<std::int32_t> object_of_segment(n, -1);
-  for (std::size_t k = 0; k < order.size(); ++k) {
-    object_of_segment[order[k]] = static_cast<std::int32_t>(k);
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    if (segment_of_sample[i] >= 0)
-      out.object_of_sample[i] = object_of_segment[segment_of_sample[i]];
-  }
-  out.count = order.size();
+  out.count = objects;
   return out;
 }
 

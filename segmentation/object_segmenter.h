@@ -69,6 +69,10 @@ struct ObjectSegmenterParams {
   double appendage_max_fraction = 0.25;
   double appendage_max_gap_m = 0.015;
 
+  /// Also report the parts: the convex segments before the occlusion, container and appendage
+  /// joins (a mug's handle, the two halves of an occluded box), as ObjectSamples::part_of_sample.
+  bool report_parts = false;
+
   /// Throws std::invalid_argument when a value is out of range.
   void Validate() const;
 };
@@ -78,6 +82,11 @@ struct ObjectSamples {
   /// Per sample: the object (0..count-1, by decreasing size) or -1.
   std::vector<std::int32_t> object_of_sample;
   std::size_t count = 0;
+  /// With ObjectSegmenterParams::report_parts: per sample, the part (0..part_count-1, by
+  /// decreasing size) or -1, by the same rules as the objects but before the joins. Every part
+  /// lies within one object.
+  std::vector<std::int32_t> part_of_sample;
+  std::size_t part_count = 0;
   /// Diagnostics: pieces, segments after LCCP, joins across occluders and of containers.
   std::size_t pieces = 0;
   std::size_t convex_segments = 0;

@@ -58,24 +58,17 @@ TableSamples TableInSamples(const SurfaceSamples& s, const Table& table,
   return t;
 }
 
-// Labels every input point, builds the objects and fits their shapes.
-void Finish(const worldmodel::PointCloud& cloud, const SurfaceSamples& s, const TableSamples& found,
-            const Table& table, const Eigen::Isometry3d& X_work_sensor,
-            const SegmentationParams& params, SegmentationResult& result, Clock::time_point t0) {
-  const Clock::time_point t_objects = Clock::now();
-  result.diagnostics =
-      SegmentObjectsInSamples(s, found, params.table, params.objects, params.sampling.noise);
-  const std::vector<std::int32_t>& object_of_sample = result.diagnostics.object_of_sample;
-  const Clock::time_point t_labels = Clock::now();
-  result.timings.objects_ms = Ms(t_objects, t_labels);
-
+// Per-point labels from per-sample ids (objects, or parts).
+std::vector<std::uint32_t> LabelPoints(const worldmodel::PointCloud& cloud, const SurfaceSamples& s,
+                                       const TableSamples& found,
+                                       const std::vector<std::int32_t>& object_of_sample,
+                                       const SegmentationParams& params) {
   // Per-point labels: a point takes its sample's object when it lies near that sample (a block
   // straddling an edge may hold background points too), else the object of the nearest nearby
   // sample, else the table when it lies within the (wider) labelling band of the plane, inside
   // the hull.
   const Plane& plane = found.plane_sensor;
-  const std::size_t count = result.diagnostics.count;
-  result.labels.assign(cloud.size(), kUnassignedLabel);
+  std::vector<std::uint32_t> labels(cloud.size(), kUnassignedLabel);
   const NoiseModel& noise = params.sampling.noise;
   // Per sample (the points of a block are within millimetres of each other): the tolerances,
   // and whether the sample lies inside the table's hull (-1: not yet known).
@@ -119,7 +112,7 @@ void Finish(const worldmodel::PointCloud& cloud, const SurfaceSamples& s, const 
       }
     }
     if (object >= 0) {
-      result.labels[i] = kFirstObjectLabel + static_cast<std::uint32_t>(object);
+      labels[i] = kFirstObjectLabel + static_cast<std::uint32_t>(object);
     } else if (h <= band) {
       if (in_hull[k] < 0) {
         // The table's own samples made the hull.
@@ -127,13 +120,32 @@ void Finish(const worldmodel::PointCloud& cloud, const SurfaceSamples& s, const 
                      InConvexPolygon(found.hull_uv, found.Project(s.position[k].cast<double>()),
                                      params.table.label_hull_margin_m);
       }
-      if (in_hull[k]) result.labels[i] = kTableLabel;
+      if (in_hull[k]) labels[i] = kTableLabel;
     }
+  }
+  return labels;
+}
+
+// Labels every input point, builds the objects and fits their shapes.
+void Finish(const worldmodel::PointCloud& cloud, const SurfaceSamples& s, const TableSamples& found,
+            const Table& table, const Eigen::Isometry3d& X_work_sensor,
+            const SegmentationParams& params, SegmentationResult& result, Clock::time_point t0) {
+  const Clock::time_point t_objects = Clock::now();
+  result.diagnostics =
+      SegmentObjectsInSamples(s, found, params.table, params.objects, params.sampling.noise);
+  const std::vector<std::int32_t>& object_of_sample = result.diagnostics.object_of_sample;
+  const Clock::time_point t_labels = Clock::now();
+  result.timings.objects_ms = Ms(t_objects, t_labels);
+
+  result.labels = LabelPoints(cloud, s, found, object_of_sample, params);
+  if (params.objects.report_parts && !result.diagnostics.part_of_sample.empty()) {
+    result.part_labels = LabelPoints(cloud, s, found, result.diagnostics.part_of_sample, params);
   }
   const Clock::time_point t_shapes = Clock::now();
   result.timings.labels_ms = Ms(t_labels, t_shapes);
 
   // Objects and their shapes (fitted to the samples, which carry normals).
+  const std::size_t count = result.diagnostics.count;
   result.objects.resize(count);
   std::vector<Eigen::Vector3d> colour_sum(count, Eigen::Vector3d::Zero());
   std::vector<Eigen::Vector3d> point_sum(count, Eigen::Vector3d::Zero());

@@ -71,6 +71,10 @@ struct SegmentationResult {
   /// One label per input point, same order: kUnassignedLabel, kTableLabel, or the object's label
   /// (kFirstObjectLabel + its index in `objects`).
   std::vector<std::uint32_t> labels;
+  /// With params.objects.report_parts: the same points labelled by part (kFirstObjectLabel + the
+  /// part's index), the convex segments before the joins that make objects of them (a mug and
+  /// its handle are two parts of one object). Empty otherwise.
+  std::vector<std::uint32_t> part_labels;
   SegmentationTimings timings;
   ObjectSamples diagnostics;  ///< sample-level object ids and counts (pieces, joins)
 };

@@ -119,8 +119,9 @@ ArmMotion PickPlacePlanner::PlanPickImpl(const RobotState& current, const std::s
       return m;
     }
     last = std::move(m);
-    if (last.status == MotionStatus::kTimedOut || last.status == MotionStatus::kStartInCollision)
-      break;
+    // A start in collision with a movable object may be free in a later tier, which passes
+    // through it; only the deadline ends the tiers early.
+    if (last.status == MotionStatus::kTimedOut) break;
   }
   last.planning_time_s = Seconds(t0);
   return last;
@@ -258,8 +259,9 @@ ArmMotion PickPlacePlanner::PlanPlace(const RobotState& current,
       return m;
     }
     last = std::move(m);
-    if (last.status == MotionStatus::kTimedOut || last.status == MotionStatus::kStartInCollision)
-      break;
+    // A start in collision with a movable object may be free in a later tier, which passes
+    // through it; only the deadline ends the tiers early.
+    if (last.status == MotionStatus::kTimedOut) break;
   }
   last.planning_time_s = Seconds(t0);
   return last;
@@ -341,6 +343,15 @@ ArmMotion PickPlacePlanner::PlanPlaceTier(const RobotState& current,
         m.log.push_back(m.reason);
         continue;
       }
+      // The retreat must leave the gripper clear of the object where it now stands, or the next
+      // motion would start in collision with it once perception sees it there.
+      if (TouchesPlacedObject(current.torso_m, retreat.path.back(),
+                              worldmodel::TransformShape(current.held->shape_tool, X_base_tool))) {
+        m.status = MotionStatus::kTooShort;
+        m.reason = "the retreat after the placement ends touching the placed object";
+        m.log.push_back(m.reason);
+        continue;
+      }
       MoveResult move =
           PlanMove(checker_, current, approach.path.front(), move_q, params_.move, deadline);
       if (move.status != MotionStatus::kSolved) {
@@ -361,6 +372,16 @@ ArmMotion PickPlacePlanner::PlanPlaceTier(const RobotState& current,
     }
   }
   return m;
+}
+
+bool PickPlacePlanner::TouchesPlacedObject(double torso_m, const worldmodel::ArmJoints& q,
+                                           const worldmodel::Shape& placed) const {
+  worldmodel::RobotCollisionParams robot = params_.checker.robot;
+  robot.gripper_opening_m = worldmodel::kGripperMaxOpening;
+  for (const auto& s : worldmodel::RightArmSpheres(torso_m, q, robot)) {
+    if (worldmodel::SignedDistance(placed, s.centre) <= s.radius_m) return true;
+  }
+  return false;
 }
 
 std::vector<worldmodel::ArmJoints> PickPlacePlanner::FreeSolutions(

@@ -122,6 +122,9 @@ class PickPlacePlanner {
   ArmMotion PlanPlaceTier(const RobotState& current, const std::vector<Eigen::Isometry3d>& targets,
                           const std::string& support_id, const std::set<std::string>& ignore,
                           const Deadline& deadline) const;
+  /// True when the open gripper's spheres at q touch `placed` (an object just set down).
+  bool TouchesPlacedObject(double torso_m, const worldmodel::ArmJoints& q,
+                           const worldmodel::Shape& placed) const;
   std::vector<worldmodel::ArmJoints> FreeSolutions(const RobotState& like,
                                                    const Eigen::Isometry3d& X_base_tool,
                                                    const CollisionQuery& query) const;

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <set>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -321,6 +322,21 @@ TEST_F(PickplaceCommandTest, SegmentLabelsTheMugSceneWithOneObject) {
   }
   EXPECT_GT(counts[1], 100000u);  // the table
   EXPECT_GT(counts[2], 1000u);    // the mug
+}
+
+TEST_F(PickplaceCommandTest, SegmentWritesPartsWhenAsked) {
+  fs::create_directories(dir_);
+  const std::string cloud = std::string(PICKPLACE_SHARED_DATASETS) + "/mosd-learn/learn30.pcd";
+  const Result r = RunPickplace("segment " + cloud + " --out " + (dir_ / "objects.pcd").string() +
+                                " --parts " + (dir_ / "parts.pcd").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find(" parts ("), std::string::npos) << r.out;
+  const auto objects = drivers::ReadPcd((dir_ / "objects.pcd").string());
+  const auto parts = drivers::ReadPcd((dir_ / "parts.pcd").string());
+  ASSERT_EQ(objects.labels.size(), parts.labels.size());
+  std::set<std::uint32_t> object_ids(objects.labels.begin(), objects.labels.end());
+  std::set<std::uint32_t> part_ids(parts.labels.begin(), parts.labels.end());
+  EXPECT_GT(part_ids.size(), object_ids.size()) << "the occluded box is two parts of one object";
 }
 
 TEST_F(PickplaceCommandTest, SegmentRejectsBadInput) {

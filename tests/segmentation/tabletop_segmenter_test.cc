@@ -1,6 +1,7 @@
 #include "segmentation/tabletop_segmenter.h"
 
 #include <cmath>
+#include <map>
 #include <random>
 #include <set>
 #include <stdexcept>
@@ -216,6 +217,43 @@ TEST_P(MosdTest, TableAndObjectsMatchTheLabels) {
                                       ObjectSegments(result.labels));
   EXPECT_EQ(m.truth_segments, param.objects);
   EXPECT_EQ(m.score.true_positives, param.objects);
+}
+
+// The parts level of one run: the objects are unchanged, every part lies inside one object, and
+// the parts match the dataset's part labels at least as well as the objects do (better where an
+// occluder cuts an object in two or a mug has a handle).
+TEST(TabletopSegmenterTest, PartsNestInObjectsAndMatchTheTruthsParts) {
+  std::size_t object_level_hits = 0, part_level_hits = 0;
+  for (int index : {30, 33}) {
+    const drivers::PcdContents c =
+        drivers::ReadPcd(std::string(PICKPLACE_SHARED_DATASETS) + "/mosd-learn/learn" +
+                         std::to_string(index) + ".pcd");
+    const SegmentationResult plain = Segment(c.cloud);
+    EXPECT_TRUE(plain.part_labels.empty());
+    SegmentationParams params;
+    params.objects.report_parts = true;
+    const SegmentationResult two = Segment(c.cloud, params);
+    ASSERT_EQ(two.status, SegmentationStatus::kOk);
+    EXPECT_EQ(two.labels, plain.labels) << "asking for parts must not change the objects";
+    ASSERT_EQ(two.part_labels.size(), c.cloud.size());
+    EXPECT_GE(two.diagnostics.part_count, two.objects.size());
+    std::map<std::uint32_t, std::set<std::uint32_t>> objects_of_part;
+    for (std::size_t i = 0; i < c.cloud.size(); ++i) {
+      if (two.part_labels[i] >= kFirstObjectLabel) {
+        objects_of_part[two.part_labels[i]].insert(two.labels[i]);
+      }
+    }
+    for (const auto& [part, objects] : objects_of_part) {
+      EXPECT_EQ(objects.size(), 1u) << "learn" << index << " part " << part;
+      EXPECT_GE(*objects.begin(), kFirstObjectLabel);
+    }
+    const auto truth_parts = MosdObjectSegments(c.labels, MosdLevel::kPart);
+    object_level_hits +=
+        MatchSegments(truth_parts, ObjectSegments(two.labels)).score.true_positives;
+    part_level_hits +=
+        MatchSegments(truth_parts, ObjectSegments(two.part_labels)).score.true_positives;
+  }
+  EXPECT_GT(part_level_hits, object_level_hits);
 }
 
 // One scene per category: boxes, stacked boxes, occluded objects, cylindrical objects.

@@ -248,6 +248,12 @@ TEST(PickPlaceTest, PlaceTheBoxInAParkingSpace) {
   const Eigen::Isometry3d X_tool =
       worldmodel::RightArmToolPose(holding.torso_m, place.segments[1].path.back());
   EXPECT_TRUE((X_tool * pick.grasp->X_tool_object).isApprox(place.X_base_object_placed, 1e-5));
+  // The retreat leaves the open gripper clear of the box where it now stands.
+  const worldmodel::Shape placed = worldmodel::TransformShape(holding.held->shape_tool, X_tool);
+  for (const auto& sp :
+       worldmodel::RightArmSpheres(holding.torso_m, place.segments[2].path.back())) {
+    EXPECT_GT(worldmodel::SignedDistance(placed, sp.centre), sp.radius_m);
+  }
   EXPECT_THROW(planner.PlanPlace(w.Start(), targets, "table"), std::invalid_argument);
 }
 
