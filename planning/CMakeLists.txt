@@ -2,3 +2,4 @@
 # one library each (DESIGN.md section 2). Depends on worldmodel, OMPL and FCL only.
 add_subdirectory(hpn)
 add_subdirectory(motion)
+add_subdirectory(pickplace)

@@ -1,2 +1,3 @@
 add_subdirectory(hpn)
 add_subdirectory(motion)
+add_subdirectory(pickplace)

@@ -1,0 +1,14 @@
+# planning/pickplace: the pickplace domain for the HPN engine (DESIGN.md section 5): its world
+# state, fluents, nine operators, suggestors (grasps, pick and place motions, parking spaces) and
+# the goal parser.
+add_library(pickplace_domain
+  domain.cc
+  domain_world.cc
+  fluents.cc
+  goal_parser.cc
+  parking.cc
+)
+add_library(pickplace::domain ALIAS pickplace_domain)
+target_include_directories(pickplace_domain PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pickplace_domain PUBLIC pickplace::hpn pickplace::motion)
+pickplace_warnings(pickplace_domain)

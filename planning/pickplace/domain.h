@@ -1,0 +1,100 @@
+#pragma once
+
+// The pickplace domain for the HPN engine (DESIGN.md section 5): nine operators (Scan, LookAt,
+// ConfirmPosition, PlaceK, Place, Pick, Clear, Remove, Ungrasp) with their results, side effects,
+// primitives, suggestors (SuggestGrasps, SuggestPickMotion, SuggestPlaceMotion,
+// SuggestParkingSpace) and preconditions by abstraction level. planning/README.md, "The pickplace
+// domain", maps the table row by row.
+
+#include <set>
+#include <string>
+#include <vector>
+
+#include "planning/hpn/goal.h"
+#include "planning/hpn/operator.h"
+#include "planning/pickplace/domain_world.h"
+#include "planning/pickplace/fluents.h"
+#include "planning/pickplace/parking.h"
+
+namespace pickplace::planning::pickplace {
+
+/// Per-operator costs (before the motion length is added); printed in reports. An abstract step
+/// costs about what its refinement will (an abstract Place stands for a pick, a move and a place).
+struct OperatorCosts {
+  double scan = 1.0;
+  double look_at = 0.5;
+  double confirm_position = 0.5;
+  double place_k = 0.0;
+  double place = 3.0;
+  double pick = 1.0;
+  /// Clear's own cost: its refinement's Removes carry the work. Kept below the search's heuristic
+  /// weight (1), so that a plan that clears a motion's occluders is finished before the search
+  /// pulls the next (expensive) motion candidate.
+  double clear = 0.5;
+  double remove = 4.0;
+  double ungrasp = 1.0;
+};
+
+/// Parameters of the domain; printed in reports.
+struct DomainParams {
+  /// In(X, R) as containment instead of overlap (DESIGN.md section 5: "in" means overlaps, as in
+  /// the original; containment is the option).
+  bool strict_in = false;
+  /// The goal order switch (planning/README.md): objects in the order they should reach their
+  /// goal regions. A Place of X into a goal region costs `order_penalty` more when the goal it is
+  /// regressed from still asks for In/KIn of an object ranked after X in a goal region (that
+  /// object would then be placed first). Empty: no preference.
+  std::vector<std::string> placement_order;
+  double order_penalty = 0.5;
+  OperatorCosts costs;
+  /// A motion adds its joint-space length (rad) times this to its step's cost.
+  double cost_per_rad = 0.05;
+  /// Grasps SuggestGrasps offers per object, best first ("more grasps when it fails").
+  int max_grasps = 48;
+  /// Parking spaces avoid every goal region of the world (RegionKind::kGoal) besides the zones
+  /// the current goal protects (the refinement goals do not name the top goal's regions).
+  bool parking_avoids_goal_regions = true;
+  ParkingParams parking;
+  /// Planning time of one pick or place motion (all tiers), seconds.
+  double motion_time_limit_s = 5.0;
+};
+
+/// What the suggestors did, summed over a run (all world revisions).
+struct DomainStats {
+  int grasp_calls = 0;         ///< SuggestGrasps streams opened
+  int pick_motion_calls = 0;   ///< SuggestPickMotion streams opened
+  int place_motion_calls = 0;  ///< SuggestPlaceMotion streams opened
+  int parking_calls = 0;       ///< SuggestParkingSpace streams opened
+  int motions_planned = 0;     ///< PlanPick / PlanPlace runs
+  int motion_memo_hits = 0;    ///< motions answered from the world's per-revision memo
+  int motions_failed = 0;      ///< runs that found no motion
+  int parking_spots_examined = 0;
+  int parking_spots_offered = 0;
+  ParkingSpaceGenerator::Rejections parking_rejected;  ///< why the other spots were turned down
+  int planners_built = 0;            ///< collision checkers built (one per world revision used)
+  double motion_cpu_s = 0.0;         ///< CPU time inside PlanPick / PlanPlace
+  double planner_build_cpu_s = 0.0;  ///< CPU time building the planners (collision checkers)
+  double parking_cpu_s = 0.0;        ///< CPU time in parking-space suggestion (reachability IK)
+  double grasp_fit_cpu_s = 0.0;      ///< CPU time testing grasps against their destinations
+  /// One line per motion planned: "pick thing0 [forward]: tier 2 through thing1 (0.12 s)".
+  std::vector<std::string> log;
+};
+
+/// The pickplace domain. `stats` may be null; it must outlive the domain's use.
+hpn::Domain MakePickPlaceDomain(const DomainParams& params = {}, DomainStats* stats = nullptr);
+
+/// The objects a goal protects: those whose place or knowledge it constrains (In, KIn, Overlaps,
+/// ¬Overlaps, LookedAt, Holding). Motions suggested for it pass through them only in the last tier.
+std::set<std::string> ProtectedObjects(const hpn::Goal& goal);
+
+/// The zones a parking space must stay clear of: every region or motion the goal names (In, KIn,
+/// ClearX, Overlaps, ¬Overlaps) and, with params.parking_avoids_goal_regions, the world's goal
+/// regions; each once.
+std::vector<Zone> ProtectedZones(const hpn::Goal& goal, const PickPlaceWorld& world,
+                                 const DomainParams& params);
+
+/// The support a region's floor lies on: the cabinet shelf whose top is within 1 cm of the floor
+/// and under its centre, else "table".
+std::string SupportUnder(const PickPlaceWorld& world, const worldmodel::Region& region);
+
+}  // namespace pickplace::planning::pickplace

@@ -1,0 +1,247 @@
+#include "planning/pickplace/parking.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+#include <stdexcept>
+
+#include "planning/motion/grasps.h"
+#include "planning/motion/straight_line.h"
+#include "worldmodel/overlap.h"
+#include "worldmodel/robot/pr2_arm.h"
+#include "worldmodel/robot/pr2_model.h"
+
+namespace pickplace::planning::pickplace {
+namespace {
+
+std::string Millimetres(const Eigen::Vector2d& xy) {
+  return "(" + std::to_string(static_cast<long>(std::lround(xy.x() * 1000))) + "," +
+         std::to_string(static_cast<long>(std::lround(xy.y() * 1000))) + ")";
+}
+
+// Height of the object's pose origin above its bottom.
+double OriginAboveBottom(const worldmodel::ObjectModel& object) {
+  const Eigen::Isometry3d X = motion::ObjectPose(object);
+  return X.translation().z() - (object.box.center().z() - object.box.half_extents().z());
+}
+
+}  // namespace
+
+worldmodel::ObjectModel MovedObject(const worldmodel::ObjectModel& object,
+                                    const Eigen::Isometry3d& X_base_object) {
+  const Eigen::Isometry3d T = X_base_object * motion::ObjectPose(object).inverse();
+  worldmodel::ObjectModel moved = object;
+  moved.box = object.box.TransformedBy(T);
+  if (object.cylinder) moved.cylinder = object.cylinder->TransformedBy(T);
+  return moved;
+}
+
+ParkingSpaceGenerator::ParkingSpaceGenerator(const PickPlaceWorld& world,
+                                             worldmodel::ObjectModel object,
+                                             std::vector<Zone> avoid, ParkingParams params,
+                                             std::optional<Eigen::Isometry3d> X_base_first)
+    : world_(world),
+      object_(std::move(object)),
+      avoid_(std::move(avoid)),
+      params_(params),
+      X_base_first_(std::move(X_base_first)) {
+  const auto& table = world_.model().table;
+  if (!table) throw std::invalid_argument("parking: the world model has no table");
+  if (X_base_first_) {
+    spots_.push_back({"from" + Millimetres(X_base_first_->translation().head<2>()),
+                      X_base_first_->translation().head<2>(), true});
+  }
+  std::vector<Eigen::Vector2d> anchors;
+  if (params_.named_parking_first) {
+    for (const auto& region : world_.regions()) {
+      if (region.kind != worldmodel::RegionKind::kParking) continue;
+      const Eigen::Vector2d xy = region.box.center().head<2>();
+      spots_.push_back({region.name, xy, false});
+      anchors.push_back(xy);
+    }
+  }
+  if (anchors.empty()) {
+    // The right arm's side of the front edge, a little way in.
+    const Eigen::Vector3d a = table->front_edge[0], b = table->front_edge[1];
+    const Eigen::Vector2d along = (b - a).head<2>().normalized();
+    Eigen::Vector2d inward(-along.y(), along.x());
+    if (inward.dot(table->top.center().head<2>() - a.head<2>()) < 0) inward = -inward;
+    const double t = std::clamp((-0.35 - a.y()) / std::max(1e-9, b.y() - a.y()), 0.0, 1.0);
+    anchors.push_back(a.head<2>() + t * (b - a).head<2>() + 0.15 * inward);
+  }
+  // Sampled spots over the table top, nearest the anchors first.
+  const worldmodel::OrientedBox& top = table->top;
+  const double step = params_.grid_step_m;
+  if (!(step > 0)) throw std::invalid_argument("parking: grid_step_m must be positive");
+  std::vector<Spot> grid;
+  const int nx = static_cast<int>(std::floor(top.half_extents().x() / step));
+  const int ny = static_cast<int>(std::floor(top.half_extents().y() / step));
+  for (int i = -nx; i <= nx; ++i) {
+    for (int j = -ny; j <= ny; ++j) {
+      const Eigen::Vector3d p = top.pose() * Eigen::Vector3d(i * step, j * step, 0.0);
+      grid.push_back({"table" + Millimetres(p.head<2>()), p.head<2>(), false});
+    }
+  }
+  const auto distance = [&anchors](const Spot& s) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& a : anchors) best = std::min(best, (s.xy_base - a).norm());
+    return best;
+  };
+  std::stable_sort(grid.begin(), grid.end(),
+                   [&](const Spot& a, const Spot& b) { return distance(a) < distance(b); });
+  spots_.insert(spots_.end(), grid.begin(), grid.end());
+}
+
+std::optional<worldmodel::Region> ParkingSpaceGenerator::Next() {
+  while (given_ < params_.max_candidates && examined_ < params_.max_examined &&
+         next_ < spots_.size()) {
+    const Spot& spot = spots_[next_++];
+    ++examined_;
+    if (std::optional<worldmodel::Region> region = Passes(spot)) {
+      ++given_;
+      return region;
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<worldmodel::Region> ParkingSpaceGenerator::Passes(const Spot& spot) const {
+  const worldmodel::TableModel& table = *world_.model().table;
+  Eigen::Isometry3d X = motion::ObjectPose(object_);
+  if (spot.exact) {
+    X = *X_base_first_;
+  } else {
+    X.translation() << spot.xy_base.x(), spot.xy_base.y(),
+        table.height_m + OriginAboveBottom(object_);
+  }
+  const worldmodel::ObjectModel moved = MovedObject(object_, X);
+  const worldmodel::OrientedBox& box = moved.box;
+  const Eigen::Vector3d he = box.half_extents();
+  const double clearance = params_.clearance_m;
+
+  // Inside the table top, clear of its edges (a recorded pose may be on a shelf: not checked).
+  if (!spot.exact) {
+    const Eigen::Isometry3d X_top_base = table.top.pose().inverse();
+    const Eigen::Vector3d the = table.top.half_extents();
+    for (const Eigen::Vector3d& corner : box.Corners()) {
+      const Eigen::Vector3d c = X_top_base * corner;
+      if (std::abs(c.x()) > the.x() - clearance || std::abs(c.y()) > the.y() - clearance) {
+        ++rejected_.off_table;
+        return std::nullopt;
+      }
+    }
+  }
+  // Free in the collision map with room around, and headroom above. Stray stereo points on the
+  // table top do not count, as for the place itself.
+  // The held object is in the hand, wherever the world model shows it.
+  std::set<std::string> ignore = {object_.id};
+  if (world_.robot().arm.held) ignore.insert(world_.robot().arm.held->id);
+  worldmodel::CollisionExceptions except;
+  except.ignore_objects = ignore;
+  except.ignore_stereo_points = true;
+  {
+    Eigen::Isometry3d Xp = box.pose();
+    Xp.translation().z() += 0.005;
+    const worldmodel::OrientedBox probe(
+        Xp, Eigen::Vector3d(he.x() + params_.object_clearance_m,
+                            he.y() + params_.object_clearance_m, std::max(1e-4, he.z() - 0.002)));
+    if (world_.model().collision_map.CheckBox(probe, except)) {
+      ++rejected_.occupied;
+      return std::nullopt;
+    }
+    Eigen::Isometry3d Xc = box.pose();
+    Xc.translation().z() += he.z() + 0.5 * params_.headroom_m;
+    const worldmodel::OrientedBox column(Xc,
+                                         Eigen::Vector3d(he.x(), he.y(), 0.5 * params_.headroom_m));
+    if (world_.model().collision_map.CheckBox(column, except)) {
+      ++rejected_.no_headroom;
+      return std::nullopt;
+    }
+  }
+
+  // The object's box grown by the margin around and above: its floor stays the object's bottom,
+  // so that a placement in it stands on the table.
+  Eigen::Isometry3d X_spot = box.pose();
+  X_spot.translation().z() += 0.5 * params_.margin_m;
+  const worldmodel::Region region{
+      spot.where + ":" + object_.id, worldmodel::RegionKind::kParking,
+      worldmodel::OrientedBox(X_spot, he + Eigen::Vector3d(params_.margin_m, params_.margin_m,
+                                                           0.5 * params_.margin_m))};
+
+  // Clear of the zones to avoid.
+  // Not where the object already is (it would be "in" the space without moving): unless held.
+  const bool held = world_.robot().arm.held && world_.robot().arm.held->id == object_.id;
+  if (!held && !spot.exact &&
+      worldmodel::Overlaps(object_.shape(), worldmodel::Shape(region.box), clearance)) {
+    ++rejected_.occupied;
+    return std::nullopt;
+  }
+  const worldmodel::Region grown{
+      region.name, region.kind,
+      worldmodel::OrientedBox(region.box.pose(),
+                              region.box.half_extents() + Eigen::Vector3d::Constant(clearance))};
+  for (const Zone& zone : avoid_) {
+    if (zone.is_motion()) {
+      const MotionVolume& m = *zone.motion();
+      for (std::size_t i = 0; i < m.motion.segments.size(); ++i) {
+        const motion::SweptOverlaps& o =
+            world_.validity().Overlaps(m.segment_states[i], m.motion.segments[i].path, {grown});
+        if (!o.regions.empty()) {
+          ++rejected_.in_avoided_zone;
+          return std::nullopt;
+        }
+      }
+    } else if (worldmodel::Overlaps(region.box, zone.RegionIn(world_).box, clearance)) {
+      ++rejected_.in_avoided_zone;
+      return std::nullopt;
+    }
+  }
+
+  // Reachable: a forward grasp there with a free IK solution, and the start of its approach.
+  // First the cheap bound: within the arm's reach (pan axis to tool frame, 1.0 m) of the shoulder.
+  const Eigen::Vector3d p_shoulder(-0.05, worldmodel::kRightShoulderY,
+                                   0.739675 + world_.robot().arm.torso_m);
+  if ((box.center() - p_shoulder).norm() > params_.max_reach_m) {
+    ++rejected_.unreachable;
+    return std::nullopt;
+  }
+  const motion::PickPlacePlanner& planner = world_.planner();
+  const std::vector<motion::Grasp> grasps =
+      motion::SuggestGrasps(moved, world_.model(), world_.motion_params().grasps);
+  motion::CollisionQuery query;
+  query.arm.ignore_objects = ignore;
+  query.arm.ignore_stereo_points = true;
+  motion::RobotState state = world_.robot().arm;
+  state.held.reset();
+  state.gripper_opening_m = worldmodel::kGripperMaxOpening;
+  const double back = world_.motion_params().approach.min_length_m;
+  int tried = 0;
+  for (const motion::Grasp& grasp : grasps) {
+    if (grasp.name.rfind("forward", 0) != 0) continue;
+    if (tried++ >= params_.reach_grasps) break;
+    Eigen::Isometry3d X_pre = grasp.X_base_tool;
+    X_pre.translation() -= back * motion::ApproachDirection();
+    if (!planner.ik().SolveNearest(state.torso_m, X_pre, world_.robot().arm.q)) continue;
+    int solutions = 0;
+    for (const auto& q : planner.ik().Solve(state.torso_m, grasp.X_base_tool)) {
+      if (solutions++ >= params_.reach_ik_solutions) break;
+      state.q = q;
+      if (!planner.checker().InCollision(state, query)) return region;
+    }
+  }
+  ++rejected_.unreachable;
+  return std::nullopt;
+}
+
+std::vector<worldmodel::Region> SuggestParkingSpaces(
+    const PickPlaceWorld& world, const worldmodel::ObjectModel& object,
+    const std::vector<Zone>& avoid, const ParkingParams& params,
+    std::optional<Eigen::Isometry3d> X_base_first) {
+  ParkingSpaceGenerator generator(world, object, avoid, params, std::move(X_base_first));
+  std::vector<worldmodel::Region> out;
+  while (auto region = generator.Next()) out.push_back(std::move(*region));
+  return out;
+}
+
+}  // namespace pickplace::planning::pickplace

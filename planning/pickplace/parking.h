@@ -1,0 +1,118 @@
+#pragma once
+
+// SuggestParkingSpace's geometry: where an object can be set down out of the way.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "planning/pickplace/domain_world.h"
+#include "planning/pickplace/fluents.h"
+#include "worldmodel/region.h"
+#include "worldmodel/world_model.h"
+
+namespace pickplace::planning::pickplace {
+
+/// Parameters of parking-space suggestion; printed in reports.
+struct ParkingParams {
+  /// Spacing of the spots sampled over the table top, metres.
+  double grid_step_m = 0.05;
+  /// A parking space is the object's own bounding box at the spot, grown by this on every side
+  /// (room for the small error of a real place; the original used a fixed 3 x 3 x 30 cm box).
+  double margin_m = 0.005;
+  /// Free distance from other objects, from the zones to avoid (more than a placement's offset
+  /// inside the space, 2 cm) and from the table's edges.
+  double clearance_m = 0.02;
+  /// Free distance from anything in the collision map around the object (walls, books, other
+  /// objects): room for the fingers and wrist, so that setting it down or picking it up later
+  /// does not sweep through a neighbour.
+  double object_clearance_m = 0.02;
+  /// Free height above the object: keeps spots out of the cabinet and under nothing.
+  double headroom_m = 0.25;
+  /// Forward grasps of the object at the spot tried for reachability, and IK solutions of each.
+  int reach_grasps = 3;
+  int reach_ik_solutions = 8;
+  /// Spots farther than this from the right shoulder are out of reach (pan axis to tool frame
+  /// 1.001 m, less the grasp's depth into the object).
+  double max_reach_m = 0.95;
+  /// Spots looked at per generator at most (a bound on its cost).
+  int max_examined = 300;
+  /// The world's parking regions (RegionKind::kParking) are offered first, then sampled spots.
+  bool named_parking_first = true;
+  /// Spots offered per call at most.
+  int max_candidates = 6;
+};
+
+/// Lazily enumerates parking spaces for one object: spots on the table top (the object's bottom
+/// on the table, its yaw kept) that
+/// - lie inside the table top, `clearance_m` from its edges;
+/// - are free in the collision map (no object, wall, book, stereo or laser cell) with
+///   `clearance_m` around the object and `headroom_m` above it;
+/// - are clear of every zone in `avoid` (regions by the overlap test with `clearance_m`; motions
+///   by their swept volume);
+/// - the right arm reaches: one of the first `reach_grasps` forward grasps of the object there has
+///   a collision-free IK solution, and so has the start of its approach.
+/// First `first` (e.g. where the held object was picked from) when it passes, then the world's
+/// parking regions (at their centres), then the sampled spots nearest those regions (or, without
+/// any, nearest the right arm's side of the table's front edge). Each is a Region (kind kParking)
+/// named "<where>:<object>" ("park_a:thing0", "table(720,-530):thing0", "from(740,-170):thing1";
+/// millimetres in base_link) whose box is the object's bounding box at the spot, grown by
+/// `margin_m`. Builds the world's motion planner for the reachability test.
+class ParkingSpaceGenerator {
+ public:
+  /// Throws std::invalid_argument when the world has no table.
+  ParkingSpaceGenerator(const PickPlaceWorld& world, worldmodel::ObjectModel object,
+                        std::vector<Zone> avoid, ParkingParams params = {},
+                        std::optional<Eigen::Isometry3d> X_base_first = std::nullopt);
+
+  /// The next parking space, or nullopt when the spots are exhausted or max_candidates were given.
+  std::optional<worldmodel::Region> Next();
+
+  /// Spots looked at so far (passing or not).
+  int examined() const { return examined_; }
+
+  /// Why the spots looked at so far were turned down.
+  struct Rejections {
+    int off_table = 0;        ///< not inside the table top (with clearance from its edges)
+    int occupied = 0;         ///< something in the collision map there (with clearance)
+    int no_headroom = 0;      ///< something above it
+    int in_avoided_zone = 0;  ///< overlaps a zone to avoid
+    int unreachable = 0;      ///< no forward grasp there the arm reaches
+  };
+  const Rejections& rejected() const { return rejected_; }
+
+ private:
+  struct Spot {
+    std::string where;
+    Eigen::Vector2d xy_base;
+    bool exact = false;  ///< `first`: the recorded pose itself
+  };
+  std::optional<worldmodel::Region> Passes(const Spot& spot) const;
+
+  const PickPlaceWorld& world_;
+  worldmodel::ObjectModel object_;
+  std::vector<Zone> avoid_;
+  ParkingParams params_;
+  std::optional<Eigen::Isometry3d> X_base_first_;
+  std::vector<Spot> spots_;
+  std::size_t next_ = 0;
+  int given_ = 0;
+  int examined_ = 0;
+  mutable Rejections rejected_;
+};
+
+/// Up to params.max_candidates parking spaces, in ParkingSpaceGenerator's order.
+std::vector<worldmodel::Region> SuggestParkingSpaces(
+    const PickPlaceWorld& world, const worldmodel::ObjectModel& object,
+    const std::vector<Zone>& avoid, const ParkingParams& params = {},
+    std::optional<Eigen::Isometry3d> X_base_first = std::nullopt);
+
+/// The object moved so that its pose (ObjectPose: the cylinder's when round, else the box's) is at
+/// `X_base_object`.
+worldmodel::ObjectModel MovedObject(const worldmodel::ObjectModel& object,
+                                    const Eigen::Isometry3d& X_base_object);
+
+}  // namespace pickplace::planning::pickplace

@@ -1,0 +1,233 @@
+// The nine operators of DESIGN.md section 5, row by row: results, side effects, primitives,
+// suggestors and preconditions at each level (Pick's are not cumulative), Clear only when not
+// true and with the occluders of the current world, Ungrasp only while holding; and the goal
+// order switch on the top-level plan.
+#include "planning/pickplace/domain.h"
+
+#include <algorithm>
+
+#include <gtest/gtest.h>
+
+#include "planning/hpn/search.h"
+#include "planning/pickplace/goal_parser.h"
+#include "tests/planning/pickplace/swap_world.h"
+
+namespace pickplace::planning::pickplace {
+namespace {
+
+using testing::MakeWorld;
+using testing::SwapScene;
+
+std::vector<hpn::Operator> Achievers(const hpn::Domain& domain, const std::string& schema,
+                                     const hpn::Fluent& fluent, const hpn::Goal& goal,
+                                     const hpn::World& world) {
+  for (const auto& s : domain.schemas) {
+    if (s.name == schema) return s.achievers(fluent, goal, world);
+  }
+  ADD_FAILURE() << "no schema " << schema;
+  return {};
+}
+
+std::vector<std::string> Names(const std::vector<hpn::Fluent>& fluents) {
+  std::vector<std::string> out;
+  for (const auto& f : fluents) out.push_back(f.Name());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::vector<std::string> Pre(const hpn::Operator& op, const hpn::World& world, int level,
+                             const hpn::Bindings& bindings = {}) {
+  const hpn::Goal goal;
+  return Names(op.preconditions ? op.preconditions(hpn::LevelQuery{world, goal, level, bindings})
+                                : std::vector<hpn::Fluent>{});
+}
+
+std::vector<std::string> S(std::vector<std::string> v) {
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+TEST(OperatorsTest, ScanLookAtConfirmPositionPlaceK) {
+  const auto w = MakeWorld(SwapScene());
+  const hpn::Domain d = MakePickPlaceDomain();
+  const hpn::Goal g;
+  auto scan = Achievers(d, "Scan", ScannedTable(), g, *w);
+  ASSERT_EQ(scan.size(), 1u);
+  EXPECT_EQ(scan[0].primitive, kScanPrimitive);
+  EXPECT_EQ(scan[0].max_level, 0);
+  EXPECT_TRUE(Pre(scan[0], *w, 0).empty());
+  for (const char* schema : {"LookAt", "ConfirmPosition"}) {
+    const hpn::Fluent f =
+        std::string(schema) == "LookAt" ? LookingAt("thing0") : LookedAt("thing0");
+    auto op = Achievers(d, schema, f, g, *w);
+    ASSERT_EQ(op.size(), 1u) << schema;
+    EXPECT_EQ(op[0].Key(), std::string(schema) + "(thing0)");
+    EXPECT_EQ(op[0].primitive, kLookPrimitive);
+    EXPECT_EQ(Pre(op[0], *w, 0), S({"ScannedTable"}));
+    EXPECT_TRUE(op[0].side_effects.empty());
+  }
+  auto placek = Achievers(d, "PlaceK", KIn("thing1", "loc_back"), g, *w);
+  ASSERT_EQ(placek.size(), 1u);
+  EXPECT_TRUE(placek[0].primitive.empty()) << "abstract";
+  EXPECT_EQ(Pre(placek[0], *w, 0), S({"In(thing1, loc_back)", "LookedAt(thing1)"}));
+  // Schemas answer only for their own fluents.
+  EXPECT_TRUE(Achievers(d, "Scan", LookedAt("thing0"), g, *w).empty());
+  EXPECT_TRUE(Achievers(d, "PlaceK", In("thing1", "loc_back"), g, *w).empty());
+}
+
+TEST(OperatorsTest, PlaceByLevel) {
+  const auto scene = SwapScene();
+  const auto w = MakeWorld(scene);
+  const hpn::Domain d = MakePickPlaceDomain();
+  // Regressed from a goal that also wants the box in park_a and the can looked at.
+  const hpn::Goal goal{In("thing1", "loc_back"), In("thing1", "park_a"), LookedAt("thing0")};
+  auto ops = Achievers(d, "Place", In("thing1", "loc_back"), goal, *w);
+  ASSERT_EQ(ops.size(), 1u);
+  const hpn::Operator& place = ops[0];
+  EXPECT_EQ(place.Key(), "Place(thing1, loc_back)");
+  EXPECT_EQ(place.primitive, kPlacePrimitive);
+  EXPECT_EQ(Names(place.side_effects), S({"Holding(Nothing)", "not LookedAt(thing1)"}));
+  EXPECT_TRUE(place.clobbers(LookingAt("thing0")));
+  EXPECT_TRUE(place.clobbers(In("thing1", "park_a"))) << "the box leaves wherever it was";
+  EXPECT_FALSE(place.clobbers(LookedAt("thing0")));
+  ASSERT_EQ(place.suggestors.size(), 1u);
+  EXPECT_EQ(place.suggestors[0].name, kPlaceMotionSuggestor);
+  EXPECT_EQ(place.suggestors[0].from_level, 3);
+  EXPECT_EQ(Pre(place, *w, 0), S({"ScannedTable"}));
+  EXPECT_EQ(Pre(place, *w, 1), S({"ScannedTable", "ClearX(loc_back, {thing1})"}));
+  EXPECT_EQ(Pre(place, *w, 2),
+            S({"ScannedTable", "ClearX(loc_back, {thing1})", "Holding(thing1)"}));
+
+  // Levels 3 and 4 with a real place motion: hold the box (picked), place it in park_a.
+  const motion::ArmMotion pick = w->planner().PlanPick(w->robot().arm, "thing1");
+  ASSERT_EQ(pick.status, motion::MotionStatus::kSolved) << pick.reason;
+  RobotKnowledge r = w->robot();
+  r.arm.q = pick.segments.back().path.back();
+  r.arm.held = motion::PickPlacePlanner::Held(*w->model().FindObject("thing1"), *pick.grasp);
+  r.arm.gripper_opening_m = pick.grasp->width_m;
+  const auto holding = MakeWorld(scene, {}, r);
+  const motion::ArmMotion m =
+      holding->planner().PlanPlace(holding->robot().arm,
+                                   holding->planner().SuggestPlacements(
+                                       *HeldObjectModel(*holding), *holding->FindRegion("park_a")),
+                                   "table");
+  ASSERT_EQ(m.status, motion::MotionStatus::kSolved) << m.reason;
+  hpn::Bindings b;
+  b.Add(kPlaceMotionSuggestor, hpn::Candidate{"m", 0.0, m});
+  const std::string id = PlaceMotionVolume(*holding, m)->id;
+  EXPECT_EQ(Pre(place, *holding, 3, b), S({"ScannedTable", "ClearX(loc_back, {thing1})",
+                                           "Holding(thing1)", "ClearX(" + id + ", {thing1})"}));
+  EXPECT_EQ(Pre(place, *holding, 4, b),
+            S({"ScannedTable", "ClearX(loc_back, {thing1})", "Holding(thing1)",
+               "ClearX(" + id + ", {thing1})", "ArmAtStartOf(" + id + ")"}));
+}
+
+TEST(OperatorsTest, PickLevelsAreNotCumulative) {
+  const auto w = MakeWorld(SwapScene());
+  const hpn::Domain d = MakePickPlaceDomain();
+  auto ops = Achievers(d, "Pick", Holding("thing0"), hpn::Goal{}, *w);
+  ASSERT_EQ(ops.size(), 1u);
+  const hpn::Operator& pick = ops[0];
+  EXPECT_EQ(pick.max_level, 4);
+  EXPECT_EQ(pick.primitive, kPickPrimitive);
+  ASSERT_EQ(pick.suggestors.size(), 2u);
+  EXPECT_EQ(pick.suggestors[0].name, kGraspSuggestor);
+  EXPECT_EQ(pick.suggestors[1].name, kPickMotionSuggestor);
+  EXPECT_EQ(Pre(pick, *w, 0), S({"ScannedTable"}));
+  EXPECT_EQ(Pre(pick, *w, 1), S({"ScannedTable", "Holding(Nothing)"}));
+  EXPECT_EQ(Pre(pick, *w, 2), S({"ScannedTable", "Holding(Nothing)", "LookingAt(thing0)"}));
+  const motion::ArmMotion m = w->planner().PlanPick(w->robot().arm, "thing0");
+  ASSERT_EQ(m.status, motion::MotionStatus::kSolved) << m.reason;
+  hpn::Bindings b;
+  b.Add(kGraspSuggestor, hpn::Candidate{"g", 0.0, *m.grasp});
+  b.Add(kPickMotionSuggestor, hpn::Candidate{"m", 0.0, m});
+  const std::string id = PickMotionVolume(*w, "thing0", m)->id;
+  // C3: C0 + ClearX(PickMotion, {X}) -- no Holding(Nothing), no LookingAt.
+  EXPECT_EQ(Pre(pick, *w, 3, b), S({"ScannedTable", "ClearX(" + id + ", {thing0})"}));
+  EXPECT_EQ(Pre(pick, *w, 4, b), S({"ScannedTable", "ClearX(" + id + ", {thing0})",
+                                    "Holding(Nothing)", "ArmAtStartOf(" + id + ")"}));
+  EXPECT_TRUE(Achievers(d, "Pick", Holding(kNothing), hpn::Goal{}, *w).empty());
+  EXPECT_TRUE(Achievers(d, "Pick", Holding("thing9"), hpn::Goal{}, *w).empty());
+}
+
+TEST(OperatorsTest, ClearOnlyWhenNotTrueWithTheCurrentOccluders) {
+  const auto w = MakeWorld(SwapScene());
+  const hpn::Domain d = MakePickPlaceDomain();
+  EXPECT_TRUE(Achievers(d, "Clear", ClearX("loc_back", {"thing0"}), hpn::Goal{}, *w).empty());
+  auto ops = Achievers(d, "Clear", ClearX("loc_back", {"thing1"}), hpn::Goal{}, *w);
+  ASSERT_EQ(ops.size(), 1u);
+  const hpn::Operator& clear = ops[0];
+  EXPECT_TRUE(clear.primitive.empty());
+  EXPECT_EQ(Names(clear.side_effects), S({"Holding(Nothing)"}));
+  EXPECT_TRUE(clear.clobbers(In("thing0", "park_a"))) << "the occluder moves";
+  EXPECT_FALSE(clear.clobbers(In("thing1", "loc_front")));
+  EXPECT_TRUE(Pre(clear, *w, 0).empty());
+  EXPECT_EQ(Pre(clear, *w, 1),
+            S({"ClearX(loc_back, {thing0, thing1})", "not Overlaps(thing0, loc_back)"}));
+}
+
+TEST(OperatorsTest, RemoveAndUngrasp) {
+  const auto scene = SwapScene();
+  const auto w = MakeWorld(scene);
+  const hpn::Domain d = MakePickPlaceDomain();
+  auto ops = Achievers(d, "Remove", hpn::Not(Overlaps("thing0", "loc_back")), hpn::Goal{}, *w);
+  ASSERT_EQ(ops.size(), 1u);
+  const hpn::Operator& remove = ops[0];
+  EXPECT_EQ(remove.Key(), "Remove(thing0, loc_back)");
+  EXPECT_TRUE(remove.primitive.empty());
+  ASSERT_EQ(remove.suggestors.size(), 1u);
+  EXPECT_EQ(remove.suggestors[0].name, kParkingSuggestor);
+  EXPECT_EQ(remove.suggestors[0].from_level, 1);
+  EXPECT_TRUE(remove.suggestors[0].depends_on_goal);
+  EXPECT_TRUE(Pre(remove, *w, 0).empty());
+  const worldmodel::Region spot{
+      "spot:thing0", worldmodel::RegionKind::kParking,
+      worldmodel::OrientedBox(Eigen::Isometry3d::Identity(), Eigen::Vector3d::Constant(0.04))};
+  hpn::Bindings b;
+  b.Add(kParkingSuggestor, hpn::Candidate{spot.name, 0.0, spot});
+  EXPECT_EQ(Pre(remove, *w, 1, b), S({"KIn(thing0, spot:thing0)"}));
+
+  // Ungrasp: only while holding.
+  EXPECT_TRUE(Achievers(d, "Ungrasp", Holding(kNothing), hpn::Goal{}, *w).empty());
+  RobotKnowledge r = w->robot();
+  r.arm.held = motion::HeldObject{"thing1", w->model().FindObject("thing1")->shape()};
+  const auto holding = MakeWorld(scene, {}, r);
+  auto ungrasp = Achievers(d, "Ungrasp", Holding(kNothing), hpn::Goal{}, *holding);
+  ASSERT_EQ(ungrasp.size(), 1u);
+  EXPECT_EQ(ungrasp[0].Key(), "Ungrasp(thing1)");
+  EXPECT_EQ(ungrasp[0].primitive, kPlacePrimitive);
+  EXPECT_EQ(ungrasp[0].primitive_args, (std::vector<std::string>{"thing1", kUngraspRegion}));
+  EXPECT_EQ(Names(ungrasp[0].side_effects), S({"not LookedAt(thing1)"}));
+  EXPECT_EQ(Pre(ungrasp[0], *holding, 0), S({"ScannedTable"}));
+  ASSERT_EQ(ungrasp[0].suggestors.size(), 2u);
+  EXPECT_EQ(ungrasp[0].suggestors[0].name, kParkingSuggestor);
+  EXPECT_EQ(ungrasp[0].suggestors[1].name, kPlaceMotionSuggestor);
+}
+
+// The top plan (every instance at level 0, no motion planned) orders the two goal places as the
+// switch says.
+TEST(OperatorsTest, GoalOrderSwitchOrdersTheTopPlan) {
+  const auto w = MakeWorld(SwapScene());
+  const auto written = ParseGoalFluents("KIn(thing1, loc_back) ∧ KIn(thing0, loc_front)");
+  for (GoalOrder order : {GoalOrder::kAsWritten, GoalOrder::kReversed}) {
+    DomainParams params;
+    params.placement_order = PlacementOrder(written, order);
+    const hpn::Domain d = MakePickPlaceDomain(params);
+    const hpn::SearchResult r =
+        hpn::SearchPlan(d, *w, hpn::Goal(written), hpn::Abstraction(), hpn::SearchParams());
+    ASSERT_EQ(r.status, hpn::SearchStatus::kSolved) << r.message;
+    std::vector<std::string> places;
+    for (const auto& step : r.plan.steps) {
+      if (step.instance->op->name == "Place") places.push_back(step.instance->Name());
+    }
+    const std::vector<std::string> expected =
+        order == GoalOrder::kAsWritten
+            ? std::vector<std::string>{"Place(thing1, loc_back)", "Place(thing0, loc_front)"}
+            : std::vector<std::string>{"Place(thing0, loc_front)", "Place(thing1, loc_back)"};
+    EXPECT_EQ(places, expected) << GoalOrderName(order) << ": " << r.plan.Describe();
+    EXPECT_EQ(r.plan.steps.front().instance->op->name, "Scan");
+  }
+}
+
+}  // namespace
+}  // namespace pickplace::planning::pickplace

@@ -1,0 +1,104 @@
+// Parking spaces on the swap scene: inside the table, sized by the object's own box, clear of
+// the protected regions and of everything in the map, reachable (checked independently: a
+// collision-free IK solution of a forward grasp there, by brute force over all solutions).
+#include "planning/pickplace/parking.h"
+
+#include <gtest/gtest.h>
+
+#include "planning/motion/grasps.h"
+#include "tests/planning/pickplace/swap_world.h"
+#include "worldmodel/overlap.h"
+#include "worldmodel/robot/pr2_model.h"
+
+namespace pickplace::planning::pickplace {
+namespace {
+
+using testing::MakeWorld;
+using testing::SwapScene;
+
+bool ReachableByBruteForce(const PickPlaceWorld& w, const worldmodel::ObjectModel& at) {
+  motion::CollisionQuery q;
+  q.arm.ignore_objects = {at.id};
+  motion::RobotState s = w.robot().arm;
+  s.gripper_opening_m = worldmodel::kGripperMaxOpening;
+  for (const auto& g : motion::SuggestGrasps(at, w.model())) {
+    for (const auto& sol : w.planner().ik().Solve(s.torso_m, g.X_base_tool)) {
+      s.q = sol;
+      if (!w.planner().checker().InCollision(s, q)) return true;
+    }
+  }
+  return false;
+}
+
+TEST(ParkingTest, SpacesAreOnTheTableSizedClearAndReachable) {
+  const auto w = MakeWorld(SwapScene());
+  for (const char* id : {"thing0", "thing1"}) {
+    const worldmodel::ObjectModel& object = *w->model().FindObject(id);
+    const std::vector<Zone> avoid = {Zone::Named("loc_back"), Zone::Named("loc_front")};
+    ParkingParams params;
+    const auto spaces = SuggestParkingSpaces(*w, object, avoid, params);
+    ASSERT_GE(spaces.size(), 2u) << id;
+    EXPECT_EQ(spaces.size(), static_cast<std::size_t>(params.max_candidates));
+    // The world's parking regions first.
+    EXPECT_EQ(spaces[0].name, std::string("park_a:") + id);
+    const worldmodel::TableModel& table = *w->model().table;
+    for (const auto& s : spaces) {
+      EXPECT_EQ(s.kind, worldmodel::RegionKind::kParking);
+      // Sized by the object's own box (plus the margin), not a fixed 3 x 3 x 30 cm box.
+      EXPECT_NEAR(s.box.half_extents().x(), object.box.half_extents().x() + params.margin_m, 1e-9);
+      EXPECT_NEAR(s.box.half_extents().y(), object.box.half_extents().y() + params.margin_m, 1e-9);
+      // Its floor on the table top, its footprint inside the table top.
+      EXPECT_NEAR(s.box.center().z() - s.box.half_extents().z(), table.height_m, 1e-6) << s.name;
+      for (const auto& c : s.box.Corners()) {
+        const Eigen::Vector3d p = table.top.pose().inverse() * c;
+        EXPECT_LE(std::abs(p.x()), table.top.half_extents().x()) << s.name;
+        EXPECT_LE(std::abs(p.y()), table.top.half_extents().y()) << s.name;
+      }
+      // Clear of the protected regions, of the other object and of the cabinet and books.
+      for (const auto& z : avoid) {
+        EXPECT_FALSE(worldmodel::Overlaps(s.box, z.RegionIn(*w).box)) << s.name << " " << z.name();
+      }
+      for (const auto& o : w->model().objects) {
+        EXPECT_FALSE(worldmodel::Overlaps(o.shape(), worldmodel::Shape(s.box))) << s.name << o.id;
+      }
+      for (const auto& part : w->model().cabinet->parts) {
+        EXPECT_FALSE(worldmodel::Overlaps(part.box, s.box)) << s.name << " " << part.id;
+      }
+      // Reachable, by an independent brute-force check over every grasp and IK solution.
+      Eigen::Isometry3d X = motion::ObjectPose(object);
+      X.translation().head<2>() = s.box.center().head<2>();
+      X.translation().z() +=
+          table.height_m - (object.box.center().z() - object.box.half_extents().z());
+      EXPECT_TRUE(ReachableByBruteForce(*w, MovedObject(object, X))) << s.name;
+    }
+  }
+}
+
+TEST(ParkingTest, ProtectedRegionsAndPutBackFirst) {
+  const auto w = MakeWorld(SwapScene());
+  const worldmodel::ObjectModel& box = *w->model().FindObject("thing1");
+  // Protecting park_a moves the first space elsewhere, clear of park_a.
+  const auto spaces = SuggestParkingSpaces(*w, box, {Zone::Named("park_a")});
+  ASSERT_FALSE(spaces.empty());
+  EXPECT_EQ(spaces[0].name, "park_b:thing1");
+  for (const auto& s : spaces) {
+    EXPECT_FALSE(worldmodel::Overlaps(s.box, w->FindRegion("park_a")->box, 0.02)) << s.name;
+  }
+  // A recorded pose comes first ("back where it was"), at that pose.
+  Eigen::Isometry3d from = motion::ObjectPose(box);
+  from.translation() = Eigen::Vector3d(0.72, -0.60, from.translation().z() - 0.0375 + 0.0375);
+  from.translation().z() = w->model().table->height_m + box.box.half_extents().z();
+  const auto back = SuggestParkingSpaces(*w, box, {}, {}, from);
+  ASSERT_FALSE(back.empty());
+  EXPECT_EQ(back[0].name, "from(720,-600):thing1");
+  EXPECT_NEAR((back[0].box.center().head<2>() - from.translation().head<2>()).norm(), 0.0, 1e-9);
+  // No table, no parking.
+  auto scene = SwapScene();
+  auto world = worldmodel::WorldModelFromScene(scene);
+  world.table.reset();
+  PickPlaceWorld tableless(std::move(world), worldmodel::RegionsInBase(scene), w->robot(), {}, 2);
+  EXPECT_THROW(ParkingSpaceGenerator(tableless, box, {}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace pickplace::planning::pickplace
