@@ -18,6 +18,9 @@ struct Command {
 };
 
 const Command kCommands[] = {
+    {"run",
+     "plan and execute a task in the simulated world (HPN, closed loop); the swap by default",
+     pickplace::apps::RunRun},
     {"simulate", "simulate the PR2's narrow stereo and tilting laser in a scene; write a recording",
      pickplace::apps::RunSimulate},
     {"process", "build the world model and collision map from recorded clouds",

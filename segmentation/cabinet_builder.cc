@@ -88,15 +88,19 @@ std::optional<CabinetModel> BuildCabinet(const worldmodel::TableModel& table,
   // shelf (the bottom compartment is what the camera looks into).
   const double first_shelf_bottom =
       params.shelf_heights_m.empty() ? h - t : params.shelf_heights_m.front() - t;
-  std::vector<double> ys;
+  // Points higher than any movable object stands are the wall's own (an object parked right of
+  // the cabinet must not pull the wall to it); without enough of them, every point counts.
+  std::vector<double> ys, high_ys;
   for (const auto& p : local) {
     if (p.x() > 0.01 && p.x() < d - 0.01 && p.z() > 0.02 && p.z() < first_shelf_bottom - 0.01 &&
         p.y() < left_outer - t) {
       ys.push_back(p.y());
+      if (p.z() > params.wall_evidence_height_m) high_ys.push_back(p.y());
     }
   }
   if (ys.empty()) return std::nullopt;
-  double right_inner = Quantile(ys, params.rightmost_quantile);
+  const bool wall_seen = static_cast<int>(high_ys.size()) >= params.min_fit_points;
+  double right_inner = Quantile(wall_seen ? high_ys : ys, params.rightmost_quantile);
 
   // A wall is measured by the points near its predicted inner face that lie inside a
   // compartment: never at the height of a shelf or the top, whose front faces span the whole

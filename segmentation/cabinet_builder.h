@@ -24,6 +24,9 @@ struct CabinetSpecParams {
   /// cabinet's depth and below its first shelf: the right wall itself where the camera sees it,
   /// else the rightmost object (the original rule).
   double rightmost_quantile = 0.01;
+  /// Points above this height (over the table) are taken for the wall when there are at least
+  /// min_fit_points of them: movable objects are lower (their tops 3-9 cm up).
+  double wall_evidence_height_m = 0.12;
   /// Refinement: points within fit_window_m of a predicted face (and inside the part's extent)
   /// measure it when there are at least min_fit_points of them.
   bool fit_to_points = true;

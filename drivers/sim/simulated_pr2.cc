@@ -12,12 +12,19 @@ constexpr std::uint64_t kLaserStream = 0x4c41534552ULL;
 }  // namespace
 
 SimulatedPr2::SimulatedPr2(worldmodel::Scene scene, SensorSimParams params, std::uint64_t seed)
-    : scene_(std::move(scene)), params_(params), seed_(seed) {
-  std::vector<worldmodel::Solid> solids = worldmodel::SceneSolids(scene_);
+    : params_(params), seed_(seed) {
+  SetScene(std::move(scene));
+}
+
+void SimulatedPr2::SetScene(worldmodel::Scene scene) {
+  std::vector<worldmodel::Solid> solids = worldmodel::SceneSolids(scene);
+  int table_solid = -1;
   for (std::size_t i = 0; i < solids.size(); ++i) {
-    if (solids[i].id == "table_top") table_solid_ = static_cast<int>(i);
+    if (solids[i].id == "table_top") table_solid = static_cast<int>(i);
   }
   raycaster_ = std::make_unique<Raycaster>(std::move(solids), true, params_.floor_half_size_m);
+  table_solid_ = table_solid;
+  scene_ = std::move(scene);
 }
 
 Eigen::Isometry3d SimulatedPr2::BasePose() const { return worldmodel::BaseLinkPose(scene_.robot); }

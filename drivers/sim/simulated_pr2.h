@@ -45,6 +45,12 @@ class SimulatedPr2 {
   /// X_base_optical of the narrow stereo camera now.
   Eigen::Isometry3d StereoPose() const;
 
+  /// Replaces the true scene (objects moved, arm or head moved) and rebuilds the raycaster; the
+  /// capture counters and the clock carry on. Throws std::invalid_argument as the constructor.
+  void SetScene(worldmodel::Scene scene);
+  /// Moves the simulated clock on by `dt_s` >= 0 seconds (a motion took that long).
+  void AdvanceClock(double dt_s) { now_s_ += dt_s > 0 ? dt_s : 0.0; }
+
   const worldmodel::Scene& scene() const { return scene_; }
   const Raycaster& raycaster() const { return *raycaster_; }
   const SensorSimParams& params() const { return params_; }

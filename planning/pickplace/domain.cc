@@ -464,9 +464,14 @@ Suggestor ParkingSuggestor(const std::shared_ptr<Context>& ctx, std::string obje
     PlannerOf(world, *ctx);  // the reachability test needs it; its construction is counted apart
     std::optional<Eigen::Isometry3d> first;
     if (put_back_first) first = world.robot().X_base_picked_from;
-    auto generator = std::make_shared<ParkingSpaceGenerator>(
-        world, *model, ProtectedZones(q.goal, world, ctx->params), ctx->params.parking, first);
-    return [ctx, generator]() -> std::optional<Candidate> {
+    const std::vector<Zone> avoid = ProtectedZones(q.goal, world, ctx->params);
+    std::string avoided;
+    for (const Zone& z : avoid) avoided += (avoided.empty() ? "" : ", ") + z.name();
+    auto generator =
+        std::make_shared<ParkingSpaceGenerator>(world, *model, avoid, ctx->params.parking, first);
+    const std::string what = "park " + object + " (revision " + std::to_string(world.revision()) +
+                             ", avoiding " + avoided + ")";
+    return [ctx, generator, what]() -> std::optional<Candidate> {
       const double t0 = CpuNow();
       const int before = generator->examined();
       const ParkingSpaceGenerator::Rejections r0 = generator->rejected();
@@ -480,6 +485,8 @@ Suggestor ParkingSuggestor(const std::shared_ptr<Context>& ctx, std::string obje
       stats.parking_rejected.no_headroom += r1.no_headroom - r0.no_headroom;
       stats.parking_rejected.in_avoided_zone += r1.in_avoided_zone - r0.in_avoided_zone;
       stats.parking_rejected.unreachable += r1.unreachable - r0.unreachable;
+      stats.log.push_back(what + ": " + (spot ? spot->name : std::string("none")) + " after " +
+                          std::to_string(generator->examined()) + " spots");
       if (!spot) return std::nullopt;
       ++stats.parking_spots_offered;
       const std::string label = spot->name;

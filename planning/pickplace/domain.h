@@ -76,7 +76,9 @@ struct DomainStats {
   double planner_build_cpu_s = 0.0;  ///< CPU time building the planners (collision checkers)
   double parking_cpu_s = 0.0;        ///< CPU time in parking-space suggestion (reachability IK)
   double grasp_fit_cpu_s = 0.0;      ///< CPU time testing grasps against their destinations
-  /// One line per motion planned: "pick thing0 [forward]: tier 2 through thing1 (0.12 s)".
+  /// One line per motion planned: "pick thing0 [forward]: tier 2 through thing1 (0.12 s)"; and
+  /// one per parking spot drawn: "park thing0 (revision 1, avoiding loc_back): park_a:thing0
+  /// after 1 spots" ("none" when the stream ends).
   std::vector<std::string> log;
 };
 

@@ -3,6 +3,8 @@ pickplace_test(apps_test
     cli_test.cc
     json_writer_test.cc
     pickplace_command_test.cc
-  LIBS pickplace_cli pickplace::drivers)
+    primitive_runner_test.cc
+    run_command_test.cc
+  LIBS pickplace_cli pickplace::drivers pickplace_run_lib yaml-cpp)
 target_compile_definitions(apps_test PRIVATE PICKPLACE_BIN="$<TARGET_FILE:pickplace>")
 add_dependencies(apps_test pickplace)

@@ -1,0 +1,309 @@
+#include "apps/primitive_runner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <stdexcept>
+#include <tuple>
+
+#include "planning/pickplace/domain_world.h"
+#include "worldmodel/overlap.h"
+#include "worldmodel/robot/pr2_model.h"
+
+namespace pickplace::apps {
+namespace {
+
+namespace pm = planning::motion;
+namespace pp = planning::pickplace;
+using Clock = std::chrono::steady_clock;
+
+// Points of a cloud in base_link inside the perception crop box (as Perception crops them).
+std::vector<Eigen::Vector3d> CroppedBase(const worldmodel::PointCloud& cloud,
+                                         const pipeline::PerceptionParams& p) {
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (!cloud.points[i].allFinite()) continue;
+    const Eigen::Vector3d b = cloud.PointInBase(i);
+    if ((b.array() < p.crop_min.array()).any() || (b.array() > p.crop_max.array()).any()) continue;
+    out.push_back(b);
+  }
+  return out;
+}
+
+std::string ContactSummary(const std::vector<drivers::RobotContact>& contacts) {
+  std::string s;
+  for (const auto& c : contacts) {
+    char buf[160];
+    std::snprintf(buf, sizeof(buf), "%s%s %s touched %s (%.1f cm deep)", s.empty() ? "" : ", ",
+                  c.step.c_str(), c.part.c_str(), c.hit.c_str(), 100 * c.depth_m);
+    s += buf;
+  }
+  return s;
+}
+
+template <class T>
+const T& Binding(const planning::hpn::Primitive& primitive, const char* suggestor) {
+  try {
+    return primitive.bindings.Get<T>(suggestor);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(primitive.name + ": no motion bound by " + suggestor + " (" +
+                                e.what() + ")");
+  }
+}
+
+}  // namespace
+
+std::vector<drivers::ArmStep> ArmStepsOf(const pm::ArmMotion& motion, bool open_first) {
+  std::vector<drivers::ArmStep> steps;
+  bool holding = !motion.segments.empty() && motion.segments.front().holding;
+  bool starts_holding = false;
+  for (const auto& s : motion.segments) {
+    if (s.holding && !holding) starts_holding = true;
+  }
+  if (open_first && starts_holding) steps.push_back(drivers::ArmStep::Open("open"));
+  for (const auto& s : motion.segments) {
+    if (s.holding && !holding) steps.push_back(drivers::ArmStep::Close("grasp"));
+    if (!s.holding && holding) steps.push_back(drivers::ArmStep::Open("release"));
+    holding = s.holding;
+    steps.push_back(drivers::ArmStep::Path(s.name, s.path));
+  }
+  return steps;
+}
+
+PrimitiveRunner::PrimitiveRunner(drivers::Robot& robot, PrimitiveRunnerParams params)
+    : robot_(robot), params_(std::move(params)), perception_(params_.perception) {
+  ReadJoints(robot_.Joints());
+}
+
+void PrimitiveRunner::ReadJoints(const pipeline::JointState& joints) {
+  arm_.q = drivers::RightArmFromJoints(joints);
+  arm_.torso_m = drivers::JointOr(joints, "torso_lift_joint", arm_.torso_m);
+  arm_.gripper_opening_m = drivers::JointOr(joints, "r_gripper_joint", arm_.gripper_opening_m);
+  head_pan_ = drivers::JointOr(joints, "head_pan_joint", head_pan_);
+  head_tilt_ = drivers::JointOr(joints, "head_tilt_joint", head_tilt_);
+}
+
+bool PrimitiveRunner::InView(const Eigen::Vector3d& p_base,
+                             const Eigen::Isometry3d& X_base_camera) const {
+  const worldmodel::NarrowStereoIntrinsics k;
+  const Eigen::Vector3d p = X_base_camera.inverse() * p_base;
+  if (p.z() < 0.3) return false;
+  const double u = k.cx + k.focal_px * p.x() / p.z();
+  const double v = k.cy + k.focal_px * p.y() / p.z();
+  const double m = params_.view_margin_px;
+  return u >= m && v >= m && u <= k.width - m && v <= k.height - m;
+}
+
+worldmodel::WorldModel PrimitiveRunner::Perceive(const pipeline::SensorFrame& frame,
+                                                 double* seconds) {
+  const auto t0 = Clock::now();
+  pipeline::PerceptionResult r = perception_.Update(frame);
+  if (frame.laser) {
+    laser_base_ = CroppedBase(*frame.laser, params_.perception);
+    laser_origin_base_ = frame.laser->X_base_sensor.translation();
+  }
+  // Stable ids: each perceived object takes the id of the known object (seen before, remembered,
+  // or believed where a place set it down) of its kind nearest it, within the match distance,
+  // nearest pairs first. Perception's own ids are not relied on: it reuses the id of an object
+  // that left its view for whatever it sees next.
+  const std::vector<worldmodel::ObjectModel>& known = objects_;
+  std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
+  for (std::size_t i = 0; i < r.world.objects.size(); ++i) {
+    for (std::size_t k = 0; k < known.size(); ++k) {
+      if (r.world.objects[i].cylinder.has_value() != known[k].cylinder.has_value()) continue;
+      const double d = (r.world.objects[i].box.center() - known[k].box.center()).norm();
+      if (d <= params_.placed_match_distance_m) pairs.emplace_back(d, i, k);
+    }
+  }
+  std::sort(pairs.begin(), pairs.end());
+  std::vector<int> match(r.world.objects.size(), -1);
+  std::vector<bool> known_matched(known.size(), false);
+  for (const auto& [d, i, k] : pairs) {
+    if (match[i] >= 0 || known_matched[k]) continue;
+    match[i] = static_cast<int>(k);
+    known_matched[k] = true;
+  }
+  bool renamed = false;
+  for (std::size_t i = 0; i < r.world.objects.size(); ++i) {
+    auto& o = r.world.objects[i];
+    std::string id;
+    if (match[i] >= 0) {
+      id = known[match[i]].id;
+    } else {
+      id = o.id;  // a new object: perception's id unless it is taken
+      int next = 0;
+      while (known_ids_.count(id)) id = "thing" + std::to_string(next++);
+    }
+    known_ids_.insert(id);
+    if (id != o.id) renamed = true;
+    o.id = id;
+  }
+  // Known objects not seen now: remembered where they were when the camera cannot see that place.
+  bool remembered = false;
+  for (std::size_t k = 0; k < known.size(); ++k) {
+    if (known_matched[k]) continue;
+    const worldmodel::ObjectModel& old = known[k];
+    bool covered = false;  // something else is seen there now
+    for (const auto& o : r.world.objects) {
+      if (worldmodel::Overlaps(o.box, old.box)) covered = true;
+    }
+    if (params_.remember_unseen && !covered &&
+        !InView(old.box.center(), frame.stereo.X_base_sensor)) {
+      r.world.objects.push_back(old);
+      r.world.notes.push_back(old.id +
+                              " is out of view: remembered where it was last seen or set down");
+      remembered = true;
+    } else {
+      r.world.notes.push_back(old.id + " was not seen where it was believed to be");
+    }
+  }
+  for (std::size_t i = 0; i < r.segmentation.objects.size() && i < r.world.objects.size(); ++i) {
+    r.segmentation.objects[i].id = r.world.objects[i].id;
+  }
+  auto& map = r.world.collision_map;
+  if (renamed || remembered) map.SetKnownObjects(worldmodel::KnownObjectsOf(r.world));
+  if (remembered) {
+    // The remembered objects' cells belong to them, not to layers 2 and 3.
+    map.SetStereoPoints(CroppedBase(frame.stereo, params_.perception));
+    if (!laser_base_.empty()) map.SetLaserPoints(laser_base_, laser_origin_base_);
+  }
+  objects_ = r.world.objects;
+  const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+  perception_time_s_ += s;
+  ++perception_updates_;
+  if (seconds) *seconds = s;
+  if (perceived_) perceived_(r, frame);
+  return std::move(r.world);
+}
+
+std::optional<Eigen::Isometry3d> PrimitiveRunner::X_base_picked_from() const {
+  if (!arm_.held || !picked_ || picked_->id != arm_.held->id) return std::nullopt;
+  return pm::ObjectPose(*picked_);
+}
+
+worldmodel::WorldModel PrimitiveRunner::Start(bool full_scan) {
+  const pipeline::SensorFrame frame = full_scan ? robot_.Scan() : robot_.Sense();
+  ReadJoints(frame.joints);
+  return Perceive(frame, nullptr);
+}
+
+worldmodel::WorldModel PrimitiveRunner::Rescan() {
+  const pipeline::SensorFrame frame = robot_.Scan();
+  ReadJoints(frame.joints);
+  return Perceive(frame, nullptr);
+}
+
+planning::hpn::ExecutionResult PrimitiveRunner::Execute(const planning::hpn::Primitive& primitive,
+                                                        worldmodel::WorldModel* world) {
+  if (world == nullptr) throw std::invalid_argument("PrimitiveRunner::Execute: world is null");
+  PrimitiveRecord rec;
+  rec.name = primitive.name;
+  rec.args = primitive.args;
+  pipeline::SensorFrame frame;
+  bool sensed = false;
+  auto fail = [&](std::string why) {
+    rec.success = false;
+    rec.message = std::move(why);
+  };
+  auto find = [&](const std::string& id) -> const worldmodel::ObjectModel* {
+    for (const auto& o : objects_) {
+      if (o.id == id) return &o;
+    }
+    return nullptr;
+  };
+  const std::string& name = primitive.name;
+  if (name == pp::kScanPrimitive) {
+    frame = robot_.Scan();
+    sensed = true;
+    rec.message = "scanned";
+  } else if (name == pp::kLookPrimitive) {
+    const std::string id = primitive.args.empty() ? "" : primitive.args[0];
+    const worldmodel::ObjectModel* o = find(id);
+    if (o == nullptr) {
+      fail("no object '" + id + "' in the world model to look at");
+    } else {
+      frame = robot_.LookAt(o->box.center());
+      sensed = true;
+      rec.message = "looked at " + id;
+    }
+  } else if (name == pp::kPickPrimitive || name == pp::kPlacePrimitive) {
+    const bool pick = name == pp::kPickPrimitive;
+    const pm::ArmMotion& motion = Binding<pm::ArmMotion>(
+        primitive, pick ? pp::kPickMotionSuggestor : pp::kPlaceMotionSuggestor);
+    const std::string id = primitive.args.empty() ? "" : primitive.args[0];
+    rec.handled = id;
+    const worldmodel::ObjectModel* object = pick ? find(id) : nullptr;
+    if (motion.status != pm::MotionStatus::kSolved) {
+      fail(std::string("the motion is not solved (") + pm::MotionStatusName(motion.status) + ")");
+    } else if (pick && arm_.held) {
+      fail("the gripper already holds " + arm_.held->id);
+    } else if (pick && object == nullptr) {
+      fail("no object '" + id + "' in the world model to pick");
+    } else if (!pick && (!arm_.held || arm_.held->id != id)) {
+      fail("the gripper does not hold " + id);
+    } else {
+      const worldmodel::ObjectModel picked = object ? *object : worldmodel::ObjectModel{};
+      const bool open_first = arm_.gripper_opening_m < worldmodel::kGripperMaxOpening - 1e-3;
+      drivers::ArmResult result = robot_.RunArm(ArmStepsOf(motion, open_first));
+      frame = std::move(result.frame);
+      sensed = true;
+      rec.contacts = result.contacts;
+      rec.robot_s = result.duration_s;
+      rec.message = result.message;
+      if (result.status == drivers::ArmStatus::kRejected) {
+        fail("the robot rejected the motion: " + result.message);
+      } else if (pick) {
+        if (result.holding) {
+          picked_ = picked;
+          objects_.erase(
+              std::remove_if(objects_.begin(), objects_.end(),
+                             [&](const worldmodel::ObjectModel& m) { return m.id == id; }),
+              objects_.end());
+          if (motion.grasp) {
+            arm_.held = pm::PickPlacePlanner::Held(picked, *motion.grasp);
+          } else {
+            const Eigen::Isometry3d X_base_tool = worldmodel::RightArmToolPose(
+                arm_.torso_m, drivers::RightArmFromJoints(frame.joints));
+            arm_.held = pm::HeldObject{
+                id, worldmodel::TransformShape(picked.shape(), X_base_tool.inverse())};
+          }
+        } else {
+          fail("the grasp of " + id + " failed: " + result.message);
+        }
+      } else {
+        if (result.holding) {
+          fail("the gripper still holds " + id + " after the place");
+        } else {
+          if (picked_ && picked_->id == id) {
+            // The model as picked, moved to where the place set it down.
+            worldmodel::ObjectModel moved = *picked_;
+            const Eigen::Isometry3d X_new_old =
+                motion.X_base_object_placed * pm::ObjectPose(*picked_).inverse();
+            moved.box =
+                worldmodel::OrientedBox(X_new_old * moved.box.pose(), moved.box.half_extents());
+            if (moved.cylinder) {
+              moved.cylinder =
+                  worldmodel::Cylinder(X_new_old * moved.cylinder->pose(), moved.cylinder->radius(),
+                                       moved.cylinder->height());
+            }
+            objects_.push_back(moved);
+          }
+          arm_.held.reset();
+        }
+      }
+      if (!rec.contacts.empty()) {
+        rec.message += (rec.message.empty() ? "" : "; ") + ContactSummary(rec.contacts);
+      }
+    }
+  } else {
+    throw std::invalid_argument("PrimitiveRunner: unknown primitive '" + name + "'");
+  }
+  if (!sensed) frame = robot_.Sense();
+  ReadJoints(frame.joints);
+  *world = Perceive(frame, &rec.perception_s);
+  records_.push_back(rec);
+  return {rec.success, rec.message};
+}
+
+}  // namespace pickplace::apps

@@ -1,0 +1,124 @@
+#pragma once
+
+#include <functional>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "drivers/robot.h"
+#include "pipeline/perception.h"
+#include "planning/hpn/executor.h"
+#include "planning/hpn/operator.h"
+#include "planning/motion/pick_place.h"
+#include "worldmodel/world_model.h"
+
+namespace pickplace::apps {
+
+/// The robot's side of one primitive: what the robot did and saw, for reports.
+struct PrimitiveRecord {
+  std::string name;               ///< "ScanPrimitive", ...
+  std::vector<std::string> args;  ///< {"thing1", "loc_back"}
+  bool success = true;
+  std::string message;
+  std::vector<drivers::RobotContact> contacts;  ///< collisions while it ran
+  /// The object the primitive handled (picked or placed); contacts with it are expected.
+  std::string handled;
+  double perception_s = 0.0;  ///< wall-clock time of the perception update after it
+  double robot_s = 0.0;       ///< robot time it took
+};
+
+/// Parameters of the runner; printed in reports.
+struct PrimitiveRunnerParams {
+  pipeline::PerceptionParams perception;
+  /// A perceived object within this distance of a known object of its kind (seen before, or
+  /// believed where the robot set it down) is that object and keeps its id, metres.
+  double placed_match_distance_m = 0.05;
+  /// Objects the camera cannot see now (outside its view) are remembered where they were last
+  /// seen, rather than forgotten.
+  bool remember_unseen = true;
+  /// Pixels of margin inside the image for an object's centre to count as in view.
+  double view_margin_px = 20.0;
+};
+
+/// Converts a planned pick or place (motion::ArmMotion) into robot steps: its segments in order,
+/// the gripper closed where the motion starts holding the object and opened where it stops; a
+/// pick (a motion that starts holding) opens the gripper first when `open_first`.
+std::vector<drivers::ArmStep> ArmStepsOf(const planning::motion::ArmMotion& motion,
+                                         bool open_first);
+
+/// Runs the pickplace domain's primitives on a drivers::Robot and re-perceives after each
+/// (DESIGN.md section 2: a Robot followed by Perception): ScanPrimitive scans, LookPrimitive
+/// points the head at the object's perceived centre, PickPrimitive and PlacePrimitive run the
+/// motion bound by SuggestPickMotion / SuggestPlaceMotion. Keeps what the robot knows of itself
+/// (the arm, the gripper, the object it holds and in what grasp) and keeps object ids stable
+/// across updates: an object set down keeps its id where perception sees it anew, and objects
+/// out of the camera's view are remembered (the collision map is rebuilt with them). Never reads
+/// ground truth. Non-copyable; keeps a reference to the robot.
+class PrimitiveRunner {
+ public:
+  PrimitiveRunner(drivers::Robot& robot, PrimitiveRunnerParams params = {});
+  PrimitiveRunner(const PrimitiveRunner&) = delete;
+  PrimitiveRunner& operator=(const PrimitiveRunner&) = delete;
+
+  /// Called after every perception update with its result (ids already stable) and the frame
+  /// it came from, before the world model is handed on.
+  using PerceivedCallback =
+      std::function<void(const pipeline::PerceptionResult&, const pipeline::SensorFrame&)>;
+  void SetPerceivedCallback(PerceivedCallback callback) { perceived_ = std::move(callback); }
+
+  /// Perceives the first world model: from a full scan (Robot::Scan: a laser sweep and a stereo
+  /// frame, as the PR2's continuously tilting laser gives it) or, without `full_scan`, from the
+  /// current stereo frame alone (Robot::Sense).
+  worldmodel::WorldModel Start(bool full_scan = true);
+
+  /// Runs one primitive and re-perceives; the new world model is returned through `world`.
+  /// Expected failures (an unknown object, a failed grasp, a rejected path, nothing held to
+  /// place) are in the result. Throws std::invalid_argument for an unknown primitive name or a
+  /// primitive without its motion binding.
+  planning::hpn::ExecutionResult Execute(const planning::hpn::Primitive& primitive,
+                                         worldmodel::WorldModel* world);
+
+  /// A final scan (laser sweep and stereo frame) and perception update, without a primitive.
+  worldmodel::WorldModel Rescan();
+
+  /// The arm as the robot knows it: torso, joints, gripper opening, held object and grasp.
+  const planning::motion::RobotState& arm() const { return arm_; }
+  /// Where the held object stood before it was picked (its pose in base_link), while holding.
+  std::optional<Eigen::Isometry3d> X_base_picked_from() const;
+  double head_pan() const { return head_pan_; }
+  double head_tilt() const { return head_tilt_; }
+  /// The perceived objects now (ids stable), base_link.
+  const std::vector<worldmodel::ObjectModel>& objects() const { return objects_; }
+  /// Every primitive run so far, in order.
+  const std::vector<PrimitiveRecord>& records() const { return records_; }
+  /// Wall-clock seconds in perception updates so far (Start included).
+  double perception_time_s() const { return perception_time_s_; }
+  int perception_updates() const { return perception_updates_; }
+  const PrimitiveRunnerParams& params() const { return params_; }
+
+ private:
+  worldmodel::WorldModel Perceive(const pipeline::SensorFrame& frame, double* seconds);
+  void ReadJoints(const pipeline::JointState& joints);
+  bool InView(const Eigen::Vector3d& p_base, const Eigen::Isometry3d& X_base_camera) const;
+
+  drivers::Robot& robot_;
+  PrimitiveRunnerParams params_;
+  pipeline::Perception perception_;
+  PerceivedCallback perceived_;
+  planning::motion::RobotState arm_;
+  double head_pan_ = 0.0;
+  double head_tilt_ = 0.0;
+  std::vector<worldmodel::ObjectModel> objects_;
+  std::set<std::string> known_ids_;  // every id handed out so far
+  /// The picked object's model at the time of the pick.
+  std::optional<worldmodel::ObjectModel> picked_;
+  std::vector<Eigen::Vector3d> laser_base_;  // the last sweep, cropped, base_link
+  Eigen::Vector3d laser_origin_base_ = Eigen::Vector3d::Zero();
+  std::vector<PrimitiveRecord> records_;
+  double perception_time_s_ = 0.0;
+  int perception_updates_ = 0;
+};
+
+}  // namespace pickplace::apps

@@ -1,0 +1,54 @@
+#include "apps/robot_executor.h"
+
+#include <stdexcept>
+
+namespace pickplace::apps {
+
+namespace pp = planning::pickplace;
+
+RobotExecutor::RobotExecutor(drivers::Robot& robot, std::vector<worldmodel::Region> regions_base,
+                             PrimitiveRunnerParams runner_params,
+                             planning::motion::PickPlaceParams motion_params)
+    : runner_(robot, std::move(runner_params)),
+      regions_(std::move(regions_base)),
+      motion_params_(std::move(motion_params)) {}
+
+void RobotExecutor::MakeWorld(worldmodel::WorldModel model, pp::Knowledge knowledge) {
+  pp::RobotKnowledge robot{runner_.arm(), runner_.head_pan(), runner_.head_tilt(),
+                           runner_.X_base_picked_from()};
+  // The old world goes first: its planner holds a reference to its model.
+  world_.reset();
+  world_ = std::make_unique<pp::PickPlaceWorld>(std::move(model), regions_, std::move(robot),
+                                                std::move(knowledge), revision_, motion_params_);
+}
+
+void RobotExecutor::Start(bool full_scan) {
+  revision_ = 0;
+  MakeWorld(runner_.Start(full_scan), pp::Knowledge{});
+}
+
+const pp::PickPlaceWorld& RobotExecutor::world() const {
+  if (!world_) throw std::logic_error("RobotExecutor: Start was not called");
+  return *world_;
+}
+
+const planning::hpn::World& RobotExecutor::CurrentWorld() const { return world(); }
+
+planning::hpn::ExecutionResult RobotExecutor::Execute(const planning::hpn::Primitive& primitive) {
+  const pp::Knowledge before = world().knowledge();
+  worldmodel::WorldModel model;
+  const planning::hpn::ExecutionResult result = runner_.Execute(primitive, &model);
+  ++revision_;
+  MakeWorld(std::move(model), pp::AfterPrimitive(before, primitive, result.success));
+  if (executed_) executed_(runner_.records().back());
+  return result;
+}
+
+void RobotExecutor::Rescan() {
+  const pp::Knowledge knowledge = world().knowledge();
+  worldmodel::WorldModel model = runner_.Rescan();
+  ++revision_;
+  MakeWorld(std::move(model), knowledge);
+}
+
+}  // namespace pickplace::apps

@@ -1,0 +1,190 @@
+#include "apps/primitive_runner.h"
+
+#include <gtest/gtest.h>
+
+#include "drivers/sim/simulated_robot.h"
+#include "planning/pickplace/domain_world.h"
+#include "worldmodel/scene_yaml.h"
+#include "worldmodel/world_from_scene.h"
+
+namespace pickplace::apps {
+namespace {
+
+namespace pm = planning::motion;
+namespace pp = planning::pickplace;
+using planning::hpn::Candidate;
+using planning::hpn::Primitive;
+
+worldmodel::Scene Swap() {
+  return worldmodel::LoadScene(std::string(PICKPLACE_DATASETS_DIR) + "/scenes/swap.yaml");
+}
+
+drivers::sim::SimulatedRobotParams Fast() {
+  drivers::sim::SimulatedRobotParams p;
+  p.sensors.laser.scans = 60;
+  return p;
+}
+
+Primitive Make(const char* name, std::vector<std::string> args) {
+  Primitive p;
+  p.name = name;
+  p.args = std::move(args);
+  return p;
+}
+
+Primitive WithMotion(Primitive p, const char* suggestor, pm::ArmMotion motion) {
+  p.bindings.Add(suggestor, Candidate{"motion", 0.0, std::move(motion)});
+  return p;
+}
+
+const worldmodel::Region& RegionNamed(const std::vector<worldmodel::Region>& regions,
+                                      const std::string& name) {
+  for (const auto& r : regions) {
+    if (r.name == name) return r;
+  }
+  throw std::runtime_error("no region " + name);
+}
+
+Eigen::Vector3d TrueCentreInBase(const drivers::sim::SimulatedRobot& sim, const std::string& id) {
+  return worldmodel::BaseLinkPose(sim.truth().robot).inverse() *
+         worldmodel::PoseOf(sim.truth().FindObject(id)->shape).translation();
+}
+
+TEST(ArmStepsOfTest, GripperClosesWhereHoldingStartsAndOpensWhereItStops) {
+  pm::ArmMotion pick, place;
+  const worldmodel::ArmJoints q{};
+  pick.segments = {{"move", {q}, false}, {"approach", {q}, false}, {"lift", {q}, true}};
+  place.segments = {{"move", {q}, true}, {"approach", {q}, true}, {"retreat", {q}, false}};
+  auto kinds = [](const std::vector<drivers::ArmStep>& steps) {
+    std::string s;
+    for (const auto& st : steps) s += (s.empty() ? "" : " ") + st.name;
+    return s;
+  };
+  EXPECT_EQ(kinds(ArmStepsOf(pick, true)), "open move approach grasp lift");
+  EXPECT_EQ(kinds(ArmStepsOf(pick, false)), "move approach grasp lift");
+  EXPECT_EQ(kinds(ArmStepsOf(place, true)), "move approach release retreat");
+  const auto steps = ArmStepsOf(pick, true);
+  EXPECT_EQ(steps[0].kind, drivers::ArmStep::Kind::kOpenGripper);
+  EXPECT_EQ(steps[3].kind, drivers::ArmStep::Kind::kCloseGripper);
+  EXPECT_EQ(steps[4].kind, drivers::ArmStep::Kind::kPath);
+}
+
+// The closed loop on the swap scene with primitives of its own (motions planned here with the
+// motion planner on the perceived world, as the domain's suggestors would): scan, look, pick the
+// box, park it, look again. Checked against the simulator's truth.
+TEST(PrimitiveRunnerTest, PicksAndParksTheBoxKeepingItsIdAndTheTruthAgrees) {
+  const worldmodel::Scene scene = Swap();
+  drivers::sim::SimulatedRobot sim(scene, Fast(), 1);
+  PrimitiveRunner runner(sim);
+  const auto regions = worldmodel::RegionsInBase(scene);
+  worldmodel::WorldModel world = runner.Start();
+  ASSERT_NE(world.FindObject("thing0"), nullptr);
+  ASSERT_NE(world.FindObject("thing1"), nullptr);
+  EXPECT_TRUE(world.FindObject("thing0")->cylinder.has_value());  // the soup can
+
+  auto r = runner.Execute(Make(pp::kScanPrimitive, {}), &world);
+  EXPECT_TRUE(r.success) << r.message;
+  EXPECT_GT(world.collision_map.laser_cell_count(), 0u);
+  const double pan0 = runner.head_pan();
+  r = runner.Execute(Make(pp::kLookPrimitive, {"thing1"}), &world);
+  EXPECT_TRUE(r.success) << r.message;
+  EXPECT_NE(runner.head_pan(), pan0);
+  ASSERT_NE(world.FindObject("thing1"), nullptr);
+  const worldmodel::ObjectModel box = *world.FindObject("thing1");
+
+  // Pick.
+  pm::ArmMotion pick;
+  {
+    const pm::PickPlacePlanner planner(world);
+    pick = planner.PlanPick(runner.arm(), "thing1");
+  }
+  ASSERT_EQ(pick.status, pm::MotionStatus::kSolved) << pick.reason;
+  r = runner.Execute(
+      WithMotion(Make(pp::kPickPrimitive, {"thing1"}), pp::kPickMotionSuggestor, pick), &world);
+  EXPECT_TRUE(r.success) << r.message;
+  ASSERT_TRUE(runner.arm().held.has_value());
+  EXPECT_EQ(runner.arm().held->id, "thing1");
+  ASSERT_TRUE(sim.held().has_value());
+  EXPECT_EQ(*sim.held(), "thing1");  // the true box (the scene calls it thing1 too)
+  EXPECT_EQ(world.FindObject("thing1"), nullptr) << "the held box is cut from the clouds";
+  ASSERT_NE(world.FindObject("thing0"), nullptr);
+  for (const auto& c : runner.records().back().contacts) EXPECT_EQ(c.hit, "thing1") << c.part;
+  EXPECT_EQ(runner.arm().q, sim.truth().robot.right_arm);
+
+  // Place in park_a.
+  pm::ArmMotion place;
+  {
+    const pm::PickPlacePlanner planner(world);
+    const auto targets = planner.SuggestPlacements(box, RegionNamed(regions, "park_a"));
+    ASSERT_FALSE(targets.empty());
+    place = planner.PlanPlace(runner.arm(), targets, "table");
+  }
+  ASSERT_EQ(place.status, pm::MotionStatus::kSolved) << place.reason;
+  r = runner.Execute(
+      WithMotion(Make(pp::kPlacePrimitive, {"thing1", "park_a"}), pp::kPlaceMotionSuggestor, place),
+      &world);
+  EXPECT_TRUE(r.success) << r.message;
+  EXPECT_FALSE(runner.arm().held.has_value());
+  EXPECT_FALSE(sim.held().has_value());
+  for (const auto& c : runner.records().back().contacts) EXPECT_EQ(c.hit, "thing1") << c.part;
+  // The truth: the box stands within the settle error (and the grasp's perception error) of the
+  // planned placement, inside park_a.
+  const Eigen::Vector3d planned = place.X_base_object_placed.translation();
+  const Eigen::Vector3d truth = TrueCentreInBase(sim, "thing1");
+  EXPECT_LT((truth.head<2>() - planned.head<2>()).norm(), 0.02);
+  EXPECT_TRUE(RegionNamed(regions, "park_a").box.Contains(truth));
+  // The box parked right of the cabinet does not pull the cabinet's right wall to it.
+  ASSERT_TRUE(world.cabinet.has_value());
+  for (const auto& part : world.cabinet->parts) {
+    if (part.id != "cabinet_right") continue;
+    for (const auto& solid : worldmodel::CabinetSolids(*scene.cabinet)) {
+      if (solid.id != "cabinet_right") continue;
+      const Eigen::Vector3d true_centre = worldmodel::BaseLinkPose(scene.robot).inverse() *
+                                          worldmodel::PoseOf(solid.shape).translation();
+      EXPECT_NEAR(part.box.center().y(), true_centre.y(), 0.015);
+    }
+  }
+  // Out of the camera's view now, it is believed where it was set down.
+  ASSERT_NE(world.FindObject("thing1"), nullptr);
+  EXPECT_LT((world.FindObject("thing1")->box.center() - planned).norm(), 1e-9);
+  EXPECT_EQ(world.objects.size(), 2u);
+  // A look finds it: perceived anew, it keeps its id, where it truly is.
+  r = runner.Execute(Make(pp::kLookPrimitive, {"thing1"}), &world);
+  EXPECT_TRUE(r.success) << r.message;
+  const worldmodel::ObjectModel* seen = world.FindObject("thing1");
+  ASSERT_NE(seen, nullptr);
+  EXPECT_LT((seen->box.center().head<2>() - truth.head<2>()).norm(), 0.015);
+  EXPECT_GT((seen->box.center() - planned).norm(), 1e-6);  // measured, not the belief
+  for (const auto& note : world.notes) {
+    EXPECT_EQ(note.find("thing1 is out of view"), std::string::npos) << note;
+  }
+  // The can, out of view of this look, is remembered.
+  EXPECT_NE(world.FindObject("thing0"), nullptr);
+  EXPECT_EQ(world.FindObject("thing2"), nullptr);
+  EXPECT_EQ(runner.records().size(), 5u);
+  EXPECT_GT(runner.perception_time_s(), 0.0);
+}
+
+TEST(PrimitiveRunnerTest, ExpectedFailuresAreResultsAndMisuseThrows) {
+  drivers::sim::SimulatedRobot sim(Swap(), Fast(), 1);
+  PrimitiveRunner runner(sim);
+  worldmodel::WorldModel world = runner.Start();
+  auto r = runner.Execute(Make(pp::kLookPrimitive, {"thing9"}), &world);
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("thing9"), std::string::npos);
+  EXPECT_NE(world.FindObject("thing0"), nullptr);  // the world is perceived anyway
+  // Placing with an empty hand.
+  pm::ArmMotion solved;
+  solved.status = pm::MotionStatus::kSolved;
+  r = runner.Execute(WithMotion(Make(pp::kPlacePrimitive, {"thing0", "loc_front"}),
+                                pp::kPlaceMotionSuggestor, solved),
+                     &world);
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("does not hold"), std::string::npos) << r.message;
+  EXPECT_THROW(runner.Execute(Make("DancePrimitive", {}), &world), std::invalid_argument);
+  EXPECT_THROW(runner.Execute(Make(pp::kPickPrimitive, {"thing0"}), &world),
+               std::invalid_argument);  // no motion bound
+}
+
+}  // namespace
+}  // namespace pickplace::apps

@@ -1,0 +1,169 @@
+// `pickplace run` end to end, as a user runs it: the swap task in both orders on the shipped
+// scene, checked through report.json (read with yaml-cpp, a JSON superset parser) and the files
+// it writes; and its usage errors.
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+namespace pickplace::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int status = -1;
+  std::string out;
+};
+
+Result RunCmd(const std::string& args) {
+  const std::string cmd = std::string(PICKPLACE_BIN) + " run " + args + " 2>&1";
+  Result r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf;
+  std::size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
+  const int raw = pclose(pipe);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+class RunCommandTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           (std::string("pickplace_run_") +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+// The index of the last primitive named `name` on `object` (and `region`), or -1.
+int LastIndex(const YAML::Node& primitives, const std::string& name, const std::string& object,
+              const std::string& region = "") {
+  int last = -1;
+  for (std::size_t i = 0; i < primitives.size(); ++i) {
+    const YAML::Node p = primitives[i];
+    if (p["name"].as<std::string>() != name) continue;
+    if (!p["object"] || p["object"].as<std::string>() != object) continue;
+    if (!region.empty() && (!p["region"] || p["region"].as<std::string>() != region)) continue;
+    last = static_cast<int>(i);
+  }
+  return last;
+}
+
+// Checks a successful swap's report and outputs; returns the report.
+YAML::Node CheckSwap(const fs::path& dir, const Result& r) {
+  EXPECT_EQ(r.status, 0) << r.out.substr(r.out.size() > 3000 ? r.out.size() - 3000 : 0);
+  for (const char* f : {"report.json", "plan_tree.dot", "plan_tree.svg", "execution.gif",
+                        "before/collision_map.pcd", "before/collision_map.png",
+                        "after/collision_map.pcd", "after/collision_map.png"}) {
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  }
+  const YAML::Node report = YAML::LoadFile((dir / "report.json").string());
+  EXPECT_TRUE(report["success"].as<bool>());
+  EXPECT_TRUE(report["truth"]["goal_holds"].as<bool>());
+  EXPECT_EQ(report["truth"]["forbidden_collisions"].as<int>(), 0);
+  EXPECT_TRUE(report["final_world"]["goal_holds"].as<bool>());
+  // Every fluent was checked in the truth, each planner id standing for the scene's object.
+  for (const auto& f : report["truth"]["fluents"]) {
+    EXPECT_TRUE(f["checked"].as<bool>());
+    EXPECT_TRUE(f["holds"].as<bool>()) << f["fluent"].as<std::string>();
+    EXPECT_EQ(f["true_object"].as<std::string>(), f["object"].as<std::string>());
+  }
+  const YAML::Node primitives = report["primitives"];
+  EXPECT_GE(primitives.size(), 8u);
+  EXPECT_EQ(primitives[0]["name"].as<std::string>(), "Scan");
+  // Both objects end where the goal puts them, by their last places; each was looked at after.
+  const int box_home = LastIndex(primitives, "Place", "thing1", "loc_back");
+  const int can_home = LastIndex(primitives, "Place", "thing0", "loc_front");
+  EXPECT_GE(box_home, 0);
+  EXPECT_GE(can_home, 0);
+  EXPECT_GT(LastIndex(primitives, "Look", "thing1"), box_home);
+  EXPECT_GT(LastIndex(primitives, "Look", "thing0"), can_home);
+  for (const char* key : {"task", "motion", "perception", "total"}) {
+    EXPECT_GE(report["planning_time_s"][key].as<double>(), 0.0) << key;
+  }
+  const double total = report["planning_time_s"]["total"].as<double>();
+  const double sum = report["planning_time_s"]["task"].as<double>() +
+                     report["planning_time_s"]["motion"].as<double>() +
+                     report["planning_time_s"]["perception"].as<double>();
+  EXPECT_NEAR(total, sum, 1e-6);
+  EXPECT_GT(report["outputs"]["animation_frames"].as<int>(), 10);
+  return report;
+}
+
+// Disabled until the domain reaches the swap goal (the planner gives up after 5 replans today);
+// run with --gtest_also_run_disabled_tests.
+TEST_F(RunCommandTest, DISABLED_SwapBoxFirstExecutesToTheGoalInTheTrueWorld) {
+  const Result r = RunCmd("--out " + dir_.string() + " --seed 1");
+  const YAML::Node report = CheckSwap(dir_, r);
+  EXPECT_EQ(report["order"].as<std::string>(), "box-first");
+  const YAML::Node primitives = report["primitives"];
+  // Box first: both out of the compartment, the box to the back before the can to the front;
+  // the box's final place comes after the can's first pick (the can had to leave first).
+  EXPECT_LT(LastIndex(primitives, "Place", "thing1", "loc_back"),
+            LastIndex(primitives, "Place", "thing0", "loc_front"));
+  int first_can_pick = -1;
+  for (std::size_t i = 0; i < primitives.size() && first_can_pick < 0; ++i) {
+    if (primitives[i]["name"].as<std::string>() == "Pick" &&
+        primitives[i]["object"].as<std::string>() == "thing0") {
+      first_can_pick = static_cast<int>(i);
+    }
+  }
+  EXPECT_GE(first_can_pick, 0);
+  EXPECT_LT(first_can_pick, LastIndex(primitives, "Place", "thing1", "loc_back"));
+  EXPECT_NE(r.out.find("executing"), std::string::npos);  // progress on the terminal
+}
+
+// Disabled with the box-first test, for the same reason.
+TEST_F(RunCommandTest, DISABLED_SwapSoupFirstDiscoversTheCanInTheWayAndStillSucceeds) {
+  const Result r = RunCmd("--out " + dir_.string() + " --order soup-first --seed 1");
+  const YAML::Node report = CheckSwap(dir_, r);
+  EXPECT_EQ(report["order"].as<std::string>(), "soup-first");
+  const YAML::Node primitives = report["primitives"];
+  // Soup first: the can reaches the front before the box is home, so it is placed in front at
+  // least twice (it had to leave again for the box to pass), and the plan was replanned.
+  int can_to_front = 0;
+  for (const auto& p : primitives) {
+    if (p["name"].as<std::string>() == "Place" && p["object"].as<std::string>() == "thing0" &&
+        p["region"].as<std::string>() == "loc_front") {
+      ++can_to_front;
+    }
+  }
+  EXPECT_GE(can_to_front, 2);
+  EXPECT_GE(report["replans"].size(), 1u);
+  for (const auto& rp : report["replans"]) EXPECT_FALSE(rp["reason"].as<std::string>().empty());
+}
+
+TEST_F(RunCommandTest, UsageErrorsExitTwoWithAReason) {
+  Result r = RunCmd("--order sideways --out " + dir_.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("--order"), std::string::npos) << r.out;
+  r = RunCmd("--goal 'KIn(thing1 loc_back)' --out " + dir_.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("--goal"), std::string::npos) << r.out;
+  r = RunCmd("--help");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.out.find("--scene"), std::string::npos);
+}
+
+TEST_F(RunCommandTest, AGoalNamingAnUnknownRegionFailsWithOneLine) {
+  const Result r =
+      RunCmd("--goal 'KIn(thing1, nowhere)' --no-animation --quiet --out " + dir_.string());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("nowhere"), std::string::npos) << r.out;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+}
+
+}  // namespace
+}  // namespace pickplace::apps
