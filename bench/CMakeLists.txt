@@ -57,3 +57,15 @@ if(PICKPLACE_WITH_ROS AND PICKPLACE_ROSCORE)
   add_dependencies(live_bench pickplace)
   pickplace_warnings(live_bench)
 endif()
+
+# motion_bench: 200 seeded pick and place queries on the perceived swap scene, ours
+# (PickPlacePlanner) against OMPL RRT-Connect with default settings and FCL as its checker, every
+# returned path re-checked densely with FCL; prints the table.
+find_package(ompl REQUIRED)
+add_executable(motion_bench motion_bench.cc)
+target_include_directories(motion_bench SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+target_link_libraries(motion_bench
+  PRIVATE pickplace::motion pickplace::pipeline pickplace::drivers ${OMPL_LIBRARIES} fcl octomap
+          octomath)
+target_compile_definitions(motion_bench PRIVATE PICKPLACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+pickplace_warnings(motion_bench)
