@@ -116,6 +116,43 @@ TEST(PlanMoveTest, StatusesForBadStartsGoalsAndDeadlines) {
   nan[2] = std::nan("");
   EXPECT_THROW(PlanMove(checker, start, nan, {}), std::invalid_argument);
   EXPECT_EQ(MovePlannerNames().size(), 14u);
+  // A deadline already passed: a move that needs the planner (a free goal in the bottom
+  // compartment that the straight joint-space line cannot reach) times out.
+  std::optional<ArmJoints> hard_goal;
+  CollisionQuery through_box;  // as tier 2 plans the reach for the can
+  through_box.arm.ignore_objects = {"thing1"};
+  for (const auto& g : SuggestGrasps(*w.world.FindObject("thing0"), w.world)) {
+    Eigen::Isometry3d X = g.X_base_tool;
+    X.translation() -= 0.05 * ApproachDirection().normalized();
+    for (const auto& q : ik.Solve(start.torso_m, X)) {
+      if (!checker.InCollision(RobotState{start.torso_m, q, 0.09, std::nullopt}, through_box) &&
+          !PathIsValid(checker, start, {start.q, q}, through_box, 0.01)) {
+        hard_goal = q;
+        break;
+      }
+    }
+    if (hard_goal) break;
+  }
+  ASSERT_TRUE(hard_goal) << "no goal needs the planner";
+  EXPECT_EQ(PlanMove(checker, start, *hard_goal, through_box, {}, Deadline::In(0.0)).status,
+            MotionStatus::kTimedOut);
+}
+
+TEST(PickPlaceTest, AnObjectOutOfReachHasNoIk) {
+  SwapWorld w;
+  // The box moved 1.5 m away along the table's far side.
+  for (auto& o : w.world.objects) {
+    if (o.id == "thing1") {
+      Eigen::Isometry3d X = o.box.pose();
+      X.translation() += Eigen::Vector3d(1.5, 0.0, 0.0);
+      o.box = worldmodel::OrientedBox(X, o.box.half_extents());
+    }
+  }
+  w.world.collision_map.SetKnownObjects(worldmodel::KnownObjectsOf(w.world));
+  const PickPlacePlanner planner(w.world);
+  const ArmMotion m = planner.PlanPick(w.Start(), "thing1");
+  EXPECT_EQ(m.status, MotionStatus::kNoIk) << m.reason;
+  EXPECT_FALSE(m.reason.empty());
 }
 
 TEST(StraightLineTest, TheToolFollowsTheLineAndReportsWhatItAchieved) {
