@@ -41,6 +41,21 @@ if(PICKPLACE_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# libFuzzer targets in fuzz/ (scripts/fuzz.sh). Everything in this build is instrumented for the
+# fuzzer and built with ASan + UBSan; only clang has libFuzzer.
+option(PICKPLACE_FUZZ "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
+if(PICKPLACE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang" OR NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "PICKPLACE_FUZZ needs clang (libFuzzer); configure a separate build dir "
+                        "with CC=clang CXX=clang++ (compilers now: ${CMAKE_C_COMPILER_ID}, "
+                        "${CMAKE_CXX_COMPILER_ID})")
+  endif()
+  # -Wno-unknown-warning-option: gcc's -Wshadow=local (PickplaceWarnings.cmake) is not clang's.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined -Wno-unknown-warning-option)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # Where the shipped scenes and recordings live, for the app's defaults and for tests.
 set(PICKPLACE_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
@@ -51,6 +66,9 @@ add_subdirectory(pipeline)
 add_subdirectory(planning)
 add_subdirectory(drivers)
 add_subdirectory(apps)
+if(PICKPLACE_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(PICKPLACE_BUILD_TESTS)
   enable_testing()

@@ -1,5 +1,6 @@
 #include "drivers/pcd/pcd_io.h"
 
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -105,9 +106,24 @@ const pcl::PCLPointField* FindField(const pcl::PCLPointCloud2& msg, const std::s
   return nullptr;
 }
 
+// Splits a line as PCL's PCD reader does: on spaces, tabs and carriage returns.
+std::vector<std::string> PcdTokens(const std::string& line) {
+  std::vector<std::string> out;
+  std::size_t i = 0;
+  while (i < line.size()) {
+    const std::size_t end = line.find_first_of(" \t\r", i);
+    const std::size_t stop = end == std::string::npos ? line.size() : end;
+    if (stop > i) out.push_back(line.substr(i, stop - i));
+    i = stop + 1;
+  }
+  return out;
+}
+
 // PCL 1.13's PCDReader crashes on some malformed files (a text file without a PCD header, for
-// one), so every file is checked here first: a complete, consistent header, and as much data as
-// the header promises. Throws PcdError.
+// one), allocates what the header claims before reading (WIDTH 4294967295 in a 100-byte file),
+// and reads an ASCII line with too few values as a point at the origin; so every file is checked
+// here first: a complete, consistent header, and as much data as the header promises (every
+// ASCII point line complete). Throws PcdError.
 void CheckPcdFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw PcdError(path + ": cannot open");
@@ -124,21 +140,27 @@ void CheckPcdFile(const std::string& path) {
   while (data.empty() && std::getline(in, line)) {
     if (line.empty() || line[0] == '#') continue;
     if (line.size() > 4096) throw bad("header line too long");
-    std::istringstream words(line);
-    std::string key;
-    words >> key;
+    // PCL and we must read the same words: no separators but space, tab and carriage return.
+    for (const char c : line) {
+      if (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\r')
+        throw bad("header line '" + line.substr(0, 40) + "' has a control character");
+    }
+    std::vector<std::string> values = PcdTokens(line);
+    if (values.empty() || line[0] == ' ' || line[0] == '\t')
+      throw bad("header line '" + line.substr(0, 40) + "' does not start with a keyword");
+    const std::string key = values.front();
+    values.erase(values.begin());
     std::size_t k = next;
     while (k < order.size() && order[k] != key) ++k;
     if (k == order.size()) throw bad("unexpected header line '" + line.substr(0, 40) + "'");
     next = k + 1;
-    std::vector<std::string> values;
-    for (std::string v; words >> v;) values.push_back(v);
     const auto integer = [&](const std::string& what) {
       if (values.size() != 1) throw bad(what + " needs one value");
       char* end = nullptr;
+      errno = 0;
       const long long v = std::strtoll(values[0].c_str(), &end, 10);
-      if (*end != '\0' || v < 0 || v > (1LL << 32))
-        throw bad(what + " must be a non-negative integer");
+      if (*end != '\0' || errno != 0 || v < 0 || v > 0xffffffffLL)
+        throw bad(what + " must be an integer from 0 to 4294967295");
       return v;
     };
     if (key == "FIELDS") fields = values;
@@ -160,8 +182,13 @@ void CheckPcdFile(const std::string& path) {
     throw bad("FIELDS, SIZE, TYPE and COUNT list different numbers of entries");
   }
   if (width < 0 || height < 0) throw bad("WIDTH and HEIGHT are required");
-  if (points >= 0 && points != width * height) throw bad("POINTS is not WIDTH x HEIGHT");
-  long long point_step = 0;
+  // Both are at most 2^32 - 1, so the product fits; PCL counts points in 32 bits.
+  const std::uint64_t n = static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height);
+  if (points >= 0 && static_cast<std::uint64_t>(points) != n)
+    throw bad("POINTS is not WIDTH x HEIGHT");
+  if (n > 0xffffffffULL) throw bad("WIDTH x HEIGHT is more than 4294967295 points");
+  std::uint64_t point_step = 0;  // at most 2048 fields x 100000 x 8 bytes: no overflow below
+  std::uint64_t values_per_point = 0;
   for (std::size_t i = 0; i < fields.size(); ++i) {
     if (sizes[i] != "1" && sizes[i] != "2" && sizes[i] != "4" && sizes[i] != "8") {
       throw bad("field " + fields[i] + " has SIZE " + sizes[i] + " (1, 2, 4 or 8 expected)");
@@ -176,15 +203,64 @@ void CheckPcdFile(const std::string& path) {
       if (*end != '\0' || count < 1 || count > 100000)
         throw bad("field " + fields[i] + " has a bad COUNT");
     }
-    point_step += count * std::stoll(sizes[i]);
+    point_step += static_cast<std::uint64_t>(count) * std::stoull(sizes[i]);
+    values_per_point += static_cast<std::uint64_t>(count);
   }
-  const long long n = width * height;
-  const std::streamoff body = in.tellg();
+  std::streamoff body = in.tellg();  // -1 when the DATA line ends the file
+  in.clear();
   in.seekg(0, std::ios::end);
-  const long long file_size = in.tellg();
-  if (data == "ascii") return;  // PCL reads ASCII line by line and reports short files itself
+  const auto file_size = static_cast<std::uint64_t>(in.tellg());
+  if (body < 0) body = static_cast<std::streamoff>(file_size);
+  const std::uint64_t body_size = file_size - static_cast<std::uint64_t>(body);
+  if (data == "ascii") {
+    // Exactly one line of values_per_point numbers per point (PCL reads a short line as a
+    // point at the origin). Each number takes a byte or more: no scan of a too-short file.
+    if (n > body_size / values_per_point) throw bad("truncated: the header promises more points");
+    in.seekg(body);
+    std::uint64_t lines = 0;
+    while (std::getline(in, line)) {
+      if (line.empty()) continue;  // PCL skips empty lines, and reads a blank one as a point
+      const std::vector<std::string> words = PcdTokens(line);
+      ++lines;
+      const std::string where = "point line " + std::to_string(lines);
+      if (lines > n) throw bad("more point lines than WIDTH x HEIGHT");
+      if (words.size() != values_per_point) {
+        throw bad(where + " has " + std::to_string(words.size()) + " values, not " +
+                  std::to_string(values_per_point));
+      }
+      for (const std::string& w : words) {
+        char* end = nullptr;
+        std::strtod(w.c_str(), &end);
+        if (end == w.c_str() || *end != '\0')
+          throw bad(where + ": '" + w.substr(0, 20) + "' is not a number");
+      }
+    }
+    if (lines < n) throw bad("truncated: the header promises more points");
+    return;
+  }
+  // PCL 1.13 goes on reading header lines after DATA, up to the first line that is neither empty,
+  // a comment nor a keyword line: point data that starts like "DATA" or "WIDTH 9" would be read
+  // as header (a lone "DATA" threw std::out_of_range out of PCL).
+  in.clear();
+  in.seekg(body);
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    std::istringstream words(line);
+    std::string word;
+    words >> word;
+    if (word.rfind('#', 0) == 0) continue;
+    for (const char* keyword : {"VERSION", "FIELDS", "COLUMNS", "SIZE", "TYPE", "COUNT", "WIDTH",
+                                "HEIGHT", "VIEWPOINT", "POINTS", "DATA"}) {
+      if (word.rfind(keyword, 0) == 0) {
+        throw bad(std::string("the point data starts with '") + keyword +
+                  "', which PCL would read as a header line");
+      }
+    }
+    break;
+  }
+  in.clear();
   if (data == "binary") {
-    if (file_size - body < n * point_step) throw bad("truncated: the header promises more data");
+    if (body_size < n * point_step) throw bad("truncated: the header promises more data");
     return;
   }
   if (data != "binary_compressed")
@@ -193,11 +269,16 @@ void CheckPcdFile(const std::string& path) {
   std::uint32_t sizes_le[2] = {0, 0};
   in.read(reinterpret_cast<char*>(sizes_le), sizeof(sizes_le));
   if (!in) throw bad("truncated: no compressed block");
-  if (static_cast<long long>(sizes_le[1]) != n * point_step) {
+  if (static_cast<std::uint64_t>(sizes_le[1]) != n * point_step) {
     throw bad("compressed block does not hold WIDTH x HEIGHT points");
   }
-  if (file_size - body - 8 < static_cast<long long>(sizes_le[0])) {
+  if (body_size - 8 < sizes_le[0]) {
     throw bad("truncated: the compressed block is shorter than its header says");
+  }
+  // LZF expands 3 bytes to at most 264 (liblzf's longest back reference): a block claiming more
+  // is corrupt, and PCL would allocate all of it before finding out.
+  if (static_cast<std::uint64_t>(sizes_le[1]) > 88 * static_cast<std::uint64_t>(sizes_le[0])) {
+    throw bad("the compressed block is too small for the data it claims to hold");
   }
 }
 
@@ -277,7 +358,7 @@ PcdContents ReadPcd(const std::string& path) {
   if (msg.point_step < needed || msg.data.size() < n * msg.point_step) {
     throw PcdError(path + ": point data is shorter than its header promises");
   }
-  if (std::abs(orientation.norm() - 1.0f) > 1e-3f || !origin.head<3>().allFinite()) {
+  if (!(std::abs(orientation.norm() - 1.0f) <= 1e-3f) || !origin.head<3>().allFinite()) {
     throw PcdError(path + ": VIEWPOINT is not a valid pose (the quaternion must be unit length)");
   }
 

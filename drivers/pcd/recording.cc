@@ -119,6 +119,9 @@ RecordingManifest ReadManifest(const std::string& path) {
       f.laser_file = Get<std::string>(frames[i], "laser", where, "a PCD file name");
     if (frames[i]["stamp"]) f.stamp_s = Get<double>(frames[i], "stamp", where, "seconds");
     if (const YAML::Node j = frames[i]["joints"]) {
+      if (!j.IsMap()) {
+        throw RecordingError(where + ".joints: expected a map with 'names' and 'positions'");
+      }
       f.joints.names =
           Get<std::vector<std::string>>(j, "names", where + ".joints", "a list of names");
       f.joints.positions =

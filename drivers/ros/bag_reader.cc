@@ -13,6 +13,7 @@
 #include <tf2/exceptions.h>
 #include <tf2_msgs/TFMessage.h>
 
+#include "drivers/ros/bag_check.h"
 #include "drivers/ros/bag_recording.h"
 #include "drivers/ros/cloud_conversions.h"
 #include "drivers/ros/laser_assembly.h"
@@ -67,6 +68,7 @@ struct StereoMsg {
 
 BagRecording ReadBag(const std::string& path, const BagReadOptions& options) {
   CheckMagic(path);
+  CheckBagStructure(path);  // rosbag trusts the file's lengths and offsets
   const BagTopics& names = options.topics;
   BagRecording out;
   try {
@@ -114,8 +116,9 @@ BagRecording ReadBag(const std::string& path, const BagReadOptions& options) {
     out.laser_source = use_cloud ? names.laser_cloud : use_scans ? names.scan : "";
 
     // All of tf first: a recording's transforms may arrive after the data they place.
-    const double duration = (all.getEndTime() - all.getBeginTime()).toSec();
-    tf2::BufferCore tf(::ros::Duration(std::max(10.0, duration + 10.0)));
+    // In seconds, not ros::Duration, which throws past 68 years (a corrupt stamp).
+    const double duration = all.getEndTime().toSec() - all.getBeginTime().toSec();
+    tf2::BufferCore tf(::ros::Duration(std::clamp(duration + 10.0, 10.0, 1.0e9)));
     rosbag::View tf_view(bag, rosbag::TopicQuery(std::vector<std::string>{"/tf", "/tf_static"}));
     for (const rosbag::MessageInstance& m : tf_view) {
       if (m.getDataType() != kTfMessage) continue;

@@ -104,7 +104,7 @@ worldmodel::PointCloud FromPointCloud2(const sensor_msgs::PointCloud2& msg) {
     if (f->datatype != sensor_msgs::PointField::FLOAT32) {
       throw RosDataError(what + ": field '" + axis + "' is not float32");
     }
-    if (f->offset + 4 > msg.point_step) {
+    if (std::uint64_t{f->offset} + 4 > msg.point_step) {  // 64 bits: an offset near 2^32 wraps
       throw RosDataError(what + ": field '" + axis + "' lies outside point_step");
     }
   }
@@ -122,7 +122,7 @@ worldmodel::PointCloud FromPointCloud2(const sensor_msgs::PointCloud2& msg) {
                  colour->datatype != sensor_msgs::PointField::UINT32)) {
     colour = nullptr;  // an rgb field of another type is not PCL's packing: ignore it
   }
-  if (colour && colour->offset + 4 > msg.point_step) {
+  if (colour && std::uint64_t{colour->offset} + 4 > msg.point_step) {
     throw RosDataError(what + ": field '" + colour->name + "' lies outside point_step");
   }
   const std::uint32_t ox = FindField(msg, "x")->offset;

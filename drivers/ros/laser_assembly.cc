@@ -40,6 +40,10 @@ std::vector<Eigen::Vector3d> ScanPoints(const sensor_msgs::LaserScan& scan) {
 std::optional<Eigen::Isometry3d> LookupPose(const tf2::BufferCore& tf, const std::string& target,
                                             const std::string& frame, double stamp_s,
                                             std::string* error) {
+  if (!(stamp_s >= 0.0 && stamp_s < 4294967296.0)) {  // ros::Time throws outside 32-bit seconds
+    if (error) *error = "time " + std::to_string(stamp_s) + " s is not a valid ROS time";
+    return std::nullopt;
+  }
   try {
     const auto t = tf.lookupTransform(target, frame, ::ros::Time(stamp_s));
     return FromTransformMsg(t.transform);

@@ -93,7 +93,7 @@ class SweepAssembler {
 };
 
 /// The pose of `frame` in `target` at `stamp_s` from tf as an Eigen pose, or nullopt with the tf
-/// error in `error`.
+/// error in `error` (also for a time that is no ROS time: negative, NaN, 2^32 s or later).
 std::optional<Eigen::Isometry3d> LookupPose(const tf2::BufferCore& tf, const std::string& target,
                                             const std::string& frame, double stamp_s,
                                             std::string* error);

@@ -150,6 +150,64 @@ TEST_F(PcdIoTest, TruncatedBinaryDataIsRejected) {
   }
 }
 
+// Inputs the PCD fuzz target (fuzz/pcd_fuzz.cc) runs on; before the pre-check knew them, each one
+// crashed the reader (sanitizer report or out of memory) or was read as a wrong cloud.
+TEST_F(PcdIoTest, FuzzFindingsGiveClearErrors) {
+  const auto header = [](const std::string& width, const std::string& height,
+                         const std::string& points, const std::string& data) {
+    return "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH " + width +
+           "\nHEIGHT " + height + "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + points + "\nDATA " + data +
+           "\n";
+  };
+  const auto expect_error = [&](const std::string& name, const std::string& bytes,
+                                const std::string& message) {
+    std::ofstream(Path(name), std::ios::binary) << bytes;
+    try {
+      ReadPcd(Path(name));
+      ADD_FAILURE() << name << ": no error";
+    } catch (const PcdError& e) {
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  };
+  // WIDTH x HEIGHT overflowed a signed 64-bit product (UBSan).
+  expect_error("overflow.pcd", header("4294967296", "4294967296", "0", "binary"),
+               "WIDTH must be an integer from 0 to 4294967295");
+  // PCL allocated WIDTH x 12 bytes (48 GB) for an ASCII file of one line.
+  expect_error("ascii_huge.pcd", header("4294967295", "1", "4294967295", "ascii") + "1 2 3\n",
+               "truncated: the header promises more points");
+  // A 16-byte LZF block claiming 1.2 GB: PCL allocated all of it before decompressing.
+  const std::uint32_t block[2] = {16, 1200000000};
+  expect_error("bomb.pcd",
+               header("100000000", "1", "100000000", "binary_compressed") +
+                   std::string(reinterpret_cast<const char*>(block), 8) + std::string(16, '\x01'),
+               "the compressed block is too small for the data it claims to hold");
+  // PCL read a short ASCII line, a blank one or a word as a point at the origin, silently.
+  expect_error("short_line.pcd", header("2", "1", "2", "ascii") + "1 2 3\n4 5\n",
+               "point line 2 has 2 values, not 3");
+  expect_error("blank_line.pcd", header("2", "1", "2", "ascii") + "1 2 3\n \n4 5 6\n",
+               "point line 2 has 0 values, not 3");
+  expect_error("word.pcd", header("2", "1", "2", "ascii") + "1 2 3\n4 five 6\n",
+               "point line 2: 'five' is not a number");
+  expect_error("control.pcd", header("2", "1\v", "2", "ascii") + "1 2 3\n4 5 6\n",
+               "has a control character");
+
+  // Found by the fuzzer: binary data whose first bytes spell "DATA". PCL reads on after the DATA
+  // line and threw std::out_of_range on this second, valueless DATA "line".
+  expect_error("data_twice.pcd", header("3", "1", "3", "binary") + "DATA" + std::string(32, '\0'),
+               "the point data starts with 'DATA', which PCL would read as a header line");
+
+  // The checks keep what PCL reads well: CRLF line ends, tabs, empty lines between points.
+  std::ofstream(Path("crlf.pcd"), std::ios::binary)
+      << "VERSION 0.7\r\nFIELDS x y z\r\nSIZE 4 4 4\r\nTYPE F F F\r\nCOUNT 1 1 1\r\n"
+         "WIDTH 2\r\nHEIGHT 1\r\nVIEWPOINT 0 0 0 1 0 0 0\r\nPOINTS 2\r\nDATA ascii\r\n"
+         "1 2 3\r\n\n4\t5  6";
+  const PcdContents c = ReadPcd(Path("crlf.pcd"));
+  ASSERT_EQ(c.cloud.size(), 2u);
+  EXPECT_EQ(c.cloud.points[0], Eigen::Vector3f(1, 2, 3));
+  EXPECT_EQ(c.cloud.points[1], Eigen::Vector3f(4, 5, 6));
+}
+
 TEST_F(PcdIoTest, WritingIntoAMissingFolderFails) {
   EXPECT_THROW(WritePcd(OrganizedCloud(), Path("no/such/folder/c.pcd")), PcdError);
 }

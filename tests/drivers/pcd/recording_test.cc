@@ -112,5 +112,22 @@ TEST_F(RecordingTest, BrokenRecordingsSayWhatIsWrong) {
   EXPECT_THROW(ReadRecording(dir_.string()), RecordingError);
 }
 
+// Inputs the manifest fuzzer (fuzz/manifest_fuzz.cc) found; each once escaped as another
+// exception type.
+TEST_F(RecordingTest, FuzzFindingsGiveRecordingErrors) {
+  fs::create_directories(dir_);
+  const std::string path = (dir_ / "manifest.yaml").string();
+  // yaml-cpp threw YAML::BadSubscript: joints given as a scalar, not a map.
+  std::ofstream(path) << "format: pickplace-recording\nversion: 1\n"
+                         "frames:\n  - stereo: s.pcd\n    joints: 3\n";
+  try {
+    ReadManifest(path);
+    FAIL() << "no error for joints that are not a map";
+  } catch (const RecordingError& e) {
+    EXPECT_NE(std::string(e.what()).find("frames[0].joints: expected a map"), std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace pickplace::drivers

@@ -3,6 +3,7 @@
 find_package(PCL 1.12 REQUIRED COMPONENTS common io)
 pickplace_test(drivers_ros_test
   SOURCES
+    bag_check_test.cc
     bag_recording_test.cc
     cloud_conversions_test.cc
     laser_assembly_test.cc

@@ -1,6 +1,7 @@
 #include "drivers/ros/bag_recording.h"
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -25,7 +26,9 @@ namespace fs = std::filesystem;
 class BagRecordingTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / "pickplace_bag_recording_test");
+    // One folder per process: ctest runs each test as its own process, in parallel.
+    dir_ = new fs::path(fs::temp_directory_path() /
+                        ("pickplace_bag_recording_test_" + std::to_string(::getpid())));
     fs::remove_all(*dir_);
     fs::create_directories(*dir_);
     const worldmodel::Scene scene =

@@ -1,0 +1,4 @@
+format: pickplace-recording
+version: 1
+frames:
+  - stereo: [stereo.pcd

@@ -1,0 +1,4 @@
+format: pickplace-recording
+version: 2
+frames:
+  - stereo: stereo.pcd

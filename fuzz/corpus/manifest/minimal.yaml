@@ -1,0 +1,1 @@
+{format: pickplace-recording, version: 1, frames: [{stereo: s.pcd}]}
