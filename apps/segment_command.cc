@@ -39,6 +39,7 @@ int RunSegment(const std::vector<std::string>& args) {
   }
   params.objects.report_parts = p.Has("parts");
   const segmentation::SegmentationResult r = segmentation::Segment(in.cloud, params);
+  for (const auto& n : r.notes) std::printf("note: %s\n", n.c_str());
   drivers::WriteLabelledPcd(in.cloud, r.labels, p.Get("out"));
   if (p.Has("parts")) {
     drivers::WriteLabelledPcd(in.cloud, r.part_labels.empty() ? r.labels : r.part_labels,

@@ -69,3 +69,11 @@ target_link_libraries(motion_bench
           octomath)
 target_compile_definitions(motion_bench PRIVATE PICKPLACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 pickplace_warnings(motion_bench)
+
+# extreme_cloud_bench: Perception::Update on a 5-million-point stereo cloud (the swap frame
+# resampled to 2592 x 1944) with the swap laser sweep: time per update and peak RSS, with and
+# without the thinning on input (issue 7).
+add_executable(extreme_cloud_bench extreme_cloud_bench.cc)
+target_link_libraries(extreme_cloud_bench PRIVATE pickplace::pipeline pickplace::drivers)
+target_compile_definitions(extreme_cloud_bench PRIVATE PICKPLACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+pickplace_warnings(extreme_cloud_bench)

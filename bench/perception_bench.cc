@@ -30,10 +30,8 @@ void BM_PerceptionUpdateSwap(benchmark::State& state) {
   getrusage(RUSAGE_SELF, &usage);
   state.counters["peak_rss_MB"] = usage.ru_maxrss / 1024.0;
 }
-BENCHMARK(BM_PerceptionUpdateSwap)
-    ->Unit(benchmark::kMillisecond)
-    ->Repetitions(5)
-    ->ReportAggregatesOnly(true);
+// Repetitions come from --benchmark_repetitions (the roadmap's figures: 9).
+BENCHMARK(BM_PerceptionUpdateSwap)->Unit(benchmark::kMillisecond)->ReportAggregatesOnly(true);
 
 }  // namespace
 

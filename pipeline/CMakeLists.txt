@@ -1,6 +1,6 @@
 # pipeline: the perception pipeline (crop -> segmentation -> collision map) and the sensor-frame
 # types it consumes.
-add_library(pickplace_pipeline perception.cc scene_comparison.cc)
+add_library(pickplace_pipeline perception.cc scene_comparison.cc cloud_thinning.cc)
 add_library(pickplace::pipeline ALIAS pickplace_pipeline)
 target_include_directories(pickplace_pipeline PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pickplace_pipeline PUBLIC pickplace::worldmodel pickplace::segmentation)

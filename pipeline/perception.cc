@@ -1,11 +1,15 @@
 #include "pipeline/perception.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
 #include <cmath>
 #include <limits>
+
+#include "pipeline/cloud_thinning.h"
 
 namespace pickplace::pipeline {
 namespace {
@@ -16,30 +20,43 @@ double Ms(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
 }
 
-// A cloud cropped to the box of base_link, in one pass: points outside become NaN (organized
-// clouds keep their grid), and the kept points are also returned in base_link for the map.
-struct Cropped {
-  worldmodel::PointCloud cloud;
-  std::vector<Eigen::Vector3d> p_base;
-  std::size_t finite_in = 0;
-};
-
-Cropped Crop(const worldmodel::PointCloud& cloud, const PerceptionParams& p) {
-  Cropped out{cloud, {}, 0};
+// Crops a cloud to the box of base_link in one pass: points outside become NaN in `cropped`
+// (organized clouds keep their grid), and the kept points are appended to `p_base` in base_link
+// for the map. Both buffers are reused from frame to frame. Returns the number of finite points
+// of the input.
+std::size_t Crop(const worldmodel::PointCloud& cloud, const PerceptionParams& p,
+                 worldmodel::PointCloud& cropped, std::vector<Eigen::Vector3d>& p_base) {
+  cropped = cloud;
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  out.p_base.reserve(cloud.size());
-  const Eigen::Isometry3d& X = cloud.X_base_sensor;
-  for (auto& q : out.cloud.points) {
+  std::size_t kept = p_base.size();
+  p_base.resize(kept + cloud.size());
+  const Eigen::Matrix3d R = cloud.X_base_sensor.linear();
+  const Eigen::Vector3d t = cloud.X_base_sensor.translation();
+  const Eigen::Vector3d& lo = p.crop_min;
+  const Eigen::Vector3d& hi = p.crop_max;
+  std::size_t finite_in = 0;
+  for (auto& q : cropped.points) {
     if (!q.allFinite()) continue;
-    ++out.finite_in;
-    const Eigen::Vector3d b = X * q.cast<double>();
-    if ((b.array() < p.crop_min.array()).any() || (b.array() > p.crop_max.array()).any()) {
+    ++finite_in;
+    const Eigen::Vector3d b = R * q.cast<double>() + t;
+    if (b.x() < lo.x() || b.y() < lo.y() || b.z() < lo.z() || b.x() > hi.x() || b.y() > hi.y() ||
+        b.z() > hi.z()) {
       q = Eigen::Vector3f(nan, nan, nan);
     } else {
-      out.p_base.push_back(b);
+      p_base[kept++] = b;
     }
   }
-  return out;
+  p_base.resize(kept);
+  return finite_in;
+}
+
+// Distance of the nearest finite point from base_link's origin (metres; infinity without one).
+double NearestFinite(const worldmodel::PointCloud& cloud) {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (cloud.points[i].allFinite()) best = std::min(best, cloud.PointInBase(i).norm());
+  }
+  return best;
 }
 
 }  // namespace
@@ -53,41 +70,70 @@ Perception::Perception(PerceptionParams params) : params_(std::move(params)) {
 PerceptionResult Perception::Update(const SensorFrame& frame) {
   const auto t0 = Clock::now();
   frame.stereo.Validate();
+  std::vector<std::string> input_notes;
+  // An oversized cloud is thinned first; `thinned_` is reused for both clouds.
+  const auto thin = [&](const worldmodel::PointCloud& cloud, std::size_t max_points,
+                        const char* what) -> std::pair<const worldmodel::PointCloud*, std::size_t> {
+    if (cloud.size() <= max_points) return {&cloud, 1};
+    const std::size_t k = ThinCloud(cloud, max_points, thinned_);
+    input_notes.push_back(std::string("the ") + what + " cloud has " +
+                          std::to_string(cloud.size()) + " points, more than " +
+                          std::to_string(max_points) + ": thinned to every " +
+                          (k == 2   ? "2nd"
+                           : k == 3 ? "3rd"
+                                    : std::to_string(k) + "th") +
+                          (cloud.organized() ? " row and column (" : " point (") +
+                          std::to_string(thinned_.size()) + " points) to bound time and memory");
+    return {&thinned_, k};
+  };
   if (frame.laser) {
     frame.laser->Validate();
-    Cropped laser = Crop(*frame.laser, params_);
-    last_laser_ = std::move(laser.cloud);
-    last_laser_base_ = std::move(laser.p_base);
+    if (!last_laser_) last_laser_.emplace();
+    last_laser_base_.clear();
+    const auto laser = thin(*frame.laser, params_.max_laser_points, "laser");
+    Crop(*laser.first, params_, *last_laser_, last_laser_base_);
   }
-  Cropped stereo = Crop(frame.stereo, params_);
+  // One buffer of points in base_link: the kept stereo points, then the last sweep's. The cabinet
+  // fit takes all of them, the stereo layer the first part.
+  points_base_.clear();
+  const auto stereo_in = thin(frame.stereo, params_.max_stereo_points, "stereo");
+  const std::size_t stereo_finite = Crop(*stereo_in.first, params_, stereo_, points_base_);
+  const std::size_t stereo_kept = points_base_.size();
+  points_base_.insert(points_base_.end(), last_laser_base_.begin(), last_laser_base_.end());
   const auto t1 = Clock::now();
 
   PerceptionResult r{
       worldmodel::WorldModel{{}, {}, {}, worldmodel::CollisionMap(params_.collision_map), {}},
       {},
       {}};
-  // The cabinet fit takes the stereo and laser points in base_link, which the crop has already.
-  std::vector<Eigen::Vector3d> points_base = stereo.p_base;
-  points_base.insert(points_base.end(), last_laser_base_.begin(), last_laser_base_.end());
-  r.segmentation = segmentation::SegmentScene(stereo.cloud, last_laser_ ? &*last_laser_ : nullptr,
-                                              params_.segmenter, previous_objects_, &points_base);
+  r.segmentation = segmentation::SegmentScene(stereo_, last_laser_ ? &*last_laser_ : nullptr,
+                                              params_.segmenter, previous_objects_, &points_base_);
   r.world.table = r.segmentation.table;
   r.world.cabinet = r.segmentation.cabinet;
   r.world.objects = r.segmentation.objects;
   r.world.notes = r.segmentation.notes;
-  if (stereo.finite_in > 0 && stereo.p_base.empty()) {
+  r.stereo_thinning = stereo_in.second;
+  if (stereo_finite > 0 && stereo_kept == 0) {
+    char where[160];
+    std::snprintf(where, sizeof where,
+                  " (x %.1f..%.1f, y %.1f..%.1f, z %.1f..%.1f m of base_link; the nearest is "
+                  "%.1f m from the robot)",
+                  params_.crop_min.x(), params_.crop_max.x(), params_.crop_min.y(),
+                  params_.crop_max.y(), params_.crop_min.z(), params_.crop_max.z(),
+                  NearestFinite(*stereo_in.first));
     r.world.notes.insert(r.world.notes.begin(),
-                         "all " + std::to_string(stereo.finite_in) +
-                             " stereo points lie outside the crop box in base_link: is the "
-                             "cloud's VIEWPOINT its sensor pose in base_link (a camera-frame "
-                             "cloud belongs to `pickplace segment`)?");
+                         "no table in view: all " + std::to_string(stereo_finite) +
+                             " stereo points lie outside the workspace" + where +
+                             "; is the cloud's VIEWPOINT its sensor pose in base_link (a "
+                             "camera-frame cloud belongs to `pickplace segment`)?");
   }
+  r.world.notes.insert(r.world.notes.end(), input_notes.begin(), input_notes.end());
   if (!last_laser_) r.world.notes.push_back("no laser sweep yet: the laser layer is empty");
   const auto t2 = Clock::now();
 
   auto& map = r.world.collision_map;
   map.SetKnownObjects(worldmodel::KnownObjectsOf(r.world));
-  map.SetStereoPoints(stereo.p_base);
+  map.SetStereoPoints(points_base_.data(), stereo_kept);
   if (last_laser_) map.SetLaserPoints(last_laser_base_, last_laser_->X_base_sensor.translation());
   const auto t3 = Clock::now();
   previous_objects_ = r.world.objects;

@@ -16,6 +16,12 @@ struct PerceptionParams {
   /// Crop: points outside this box of base_link (metres) are dropped before anything else.
   Eigen::Vector3d crop_min = {-0.5, -2.0, -0.2};
   Eigen::Vector3d crop_max = {3.0, 2.0, 2.2};
+  /// Clouds with more points than this are thinned on input (every k-th row and column of an
+  /// organized cloud, every k-th point otherwise; see ThinCloud), with a note saying so: time and
+  /// memory stay bounded whatever the sensor sends. The stereo default is four 640 x 480 frames'
+  /// worth, which keeps a 5-megapixel cloud's update near a second and its memory near 200 MB.
+  std::size_t max_stereo_points = 4 * 640 * 480;
+  std::size_t max_laser_points = 1'000'000;
   segmentation::SceneSegmenterParams segmenter;
   worldmodel::CollisionMapParams collision_map;
 };
@@ -31,8 +37,12 @@ struct PerceptionTimings {
 /// One update's result.
 struct PerceptionResult {
   worldmodel::WorldModel world;
+  /// Its stereo_labels are per point of the stereo cloud as segmented: the input's, or the
+  /// thinned one's when stereo_thinning > 1.
   segmentation::SceneSegmentation segmentation;
   PerceptionTimings timings;
+  /// 1, or k when the stereo cloud was thinned to every k-th row and column (point).
+  std::size_t stereo_thinning = 1;
 };
 
 /// The perception pipeline: crop -> filter -> segmentation -> collision map, in one call
@@ -56,6 +66,11 @@ class Perception {
   std::vector<worldmodel::ObjectModel> previous_objects_;
   std::optional<worldmodel::PointCloud> last_laser_;
   std::vector<Eigen::Vector3d> last_laser_base_;  ///< its kept points in base_link
+  // Per-frame buffers, reused so that a stream of frames does not allocate them each time: the
+  // cropped stereo cloud, and the kept stereo points followed by the laser's in base_link.
+  worldmodel::PointCloud stereo_;
+  std::vector<Eigen::Vector3d> points_base_;
+  worldmodel::PointCloud thinned_;  ///< an oversized input, thinned
 };
 
 /// Keeps glibc from handing the per-frame buffers (several MB of clouds, samples and labels) back

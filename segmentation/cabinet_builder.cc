@@ -72,8 +72,13 @@ std::optional<CabinetModel> BuildCabinet(const worldmodel::TableModel& table,
   local.reserve(points_base.size());
   // Every measurement below looks inside the cabinet's depth, from a fit window below the table to
   // 2 cm above the top: only those points are kept, which makes the passes over them cheap.
+  // The frame's z is base_link's, offset by the table height: most points (the floor, the
+  // table's far side seen by the laser) are rejected on their height before the transform. The
+  // slack keeps the exact test below the only one that decides.
+  const double z_lo = table.height_m - params.fit_window_m - 1e-6;
+  const double z_hi = table.height_m + h + 0.02 + 1e-6;
   for (const auto& p : points_base) {
-    if (!p.allFinite()) continue;
+    if (!(p.z() >= z_lo && p.z() <= z_hi) || !p.allFinite()) continue;
     const Eigen::Vector3d q = X_front_base * p;
     if (q.x() >= 0.0 && q.x() <= d && q.z() >= -params.fit_window_m && q.z() <= h + 0.02) {
       local.push_back(q);

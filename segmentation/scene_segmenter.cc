@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <set>
 
@@ -86,25 +87,22 @@ TableModel MakeTableModel(const Table& table, const worldmodel::PointCloud* lase
   m.height_m = table.height_m;
   std::vector<Eigen::Vector2d> stereo_xy, laser_xy;
   for (const auto& p : table.hull) stereo_xy.emplace_back(p.x(), p.y());
+  // Orientation: the table's front face as the laser sees it (the top slab's vertical face
+  // just below the plane, a straight line of returns in xy), found by RANSAC; without enough of
+  // it, the direction of the stereo hull's edge nearest the sensor. The laser line is preferred
+  // because the stereo hull's nearest edge may be where the camera's view ends, not the table.
+  // One pass over the laser collects both the returns in the plane's band and those of the face.
+  std::vector<Eigen::Vector2d> face_xy;
   if (laser) {
     for (std::size_t i = 0; i < laser->size(); ++i) {
       if (!laser->points[i].allFinite()) continue;
       const Eigen::Vector3d p = laser->PointInBase(i);
       const double dz = p.z() - table.height_m;
       if (dz > -0.004 && dz < params.table_band_m) laser_xy.emplace_back(p.x(), p.y());
-    }
-  }
-  // Orientation: the table's front face as the laser sees it (the top slab's vertical face
-  // just below the plane, a straight line of returns in xy), found by RANSAC; without enough of
-  // it, the direction of the stereo hull's edge nearest the sensor. The laser line is preferred
-  // because the stereo hull's nearest edge may be where the camera's view ends, not the table.
-  std::vector<Eigen::Vector2d> face_xy;
-  if (laser) {
-    for (std::size_t i = 0; i < laser->size(); ++i) {
-      if (!laser->points[i].allFinite()) continue;
-      const Eigen::Vector3d p = laser->PointInBase(i);
-      const double dz = table.height_m - p.z();
-      if (dz > 0.006 && dz < params.table_thickness_m - 0.005) face_xy.emplace_back(p.x(), p.y());
+      const double below = table.height_m - p.z();
+      if (below > 0.006 && below < params.table_thickness_m - 0.005) {
+        face_xy.emplace_back(p.x(), p.y());
+      }
     }
   }
   Eigen::Vector2d axis = (table.front_edge[1] - table.front_edge[0]).head<2>();
@@ -229,10 +227,6 @@ SceneSegmentation SegmentScene(const worldmodel::PointCloud& stereo,
 
   samples.valid = all_valid;
   const SegmentationResult objects = SegmentOnTable(stereo, samples, *table, seg);
-  out.stereo_labels.assign(stereo.size(), kUnassignedLabel);
-  for (std::size_t i = 0; i < objects.labels.size(); ++i) {
-    if (objects.labels[i] == kTableLabel) out.stereo_labels[i] = kTableLabel;
-  }
 
   if (params.build_cabinet) {
     std::vector<Eigen::Vector3d> pts;
@@ -319,10 +313,21 @@ SceneSegmentation SegmentScene(const worldmodel::PointCloud& stereo,
     new_label[found[k].label] = kFirstObjectLabel + static_cast<std::uint32_t>(k);
     out.objects.push_back(found[k].model);
   }
+  // Per stereo point: the table, a movable object, or nothing (cabinet and rejected clusters).
+  std::vector<std::uint32_t> relabel(kFirstObjectLabel + objects.objects.size(), kUnassignedLabel);
+  relabel[kTableLabel] = kTableLabel;
+  for (const auto& [from, to] : new_label) relabel[from] = to;
+  out.stereo_labels.resize(stereo.size());
   for (std::size_t i = 0; i < objects.labels.size(); ++i) {
-    if (objects.labels[i] < kFirstObjectLabel) continue;
-    const auto it = new_label.find(objects.labels[i]);
-    if (it != new_label.end()) out.stereo_labels[i] = it->second;
+    out.stereo_labels[i] = relabel[objects.labels[i]];
+  }
+  if (out.objects.empty()) {
+    char what[160];
+    std::snprintf(what, sizeof what,
+                  "no movable objects: nothing on the table with its top %.0f-%.0f cm above it "
+                  "apart from the cabinet",
+                  100 * params.min_object_top_m, 100 * params.max_object_top_m);
+    out.notes.push_back(what);
   }
   out.elapsed_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

@@ -110,12 +110,16 @@ void SampleOrganized(const PointCloud& cloud, const SamplingParams& params, Surf
   // keep it to one square root per block.
   const bool colours = cloud.has_colours();
   const int cw = static_cast<int>(cloud.width), ch = static_cast<int>(cloud.height);
+  // One pass over each block's points: their squared ranges are kept for the mean.
+  std::vector<float> block_range2(static_cast<std::size_t>(s_) * s_);
+  std::vector<std::uint32_t> block_index(block_range2.size());
   for (int br = 0; br < H; ++br) {
     const int r0 = br * s_, r1 = std::min(ch, (br + 1) * s_);
     for (int bc = 0; bc < W; ++bc) {
       const std::size_t k = static_cast<std::size_t>(br) * W + bc;
       const int c0 = bc * s_, c1 = std::min(cw, (bc + 1) * s_);
       float min_range2 = std::numeric_limits<float>::infinity();
+      std::size_t m = 0;
       for (int r = r0; r < r1; ++r) {
         for (int c = c0; c < c1; ++c) {
           const std::size_t i = static_cast<std::size_t>(r) * cw + c;
@@ -125,29 +129,28 @@ void SampleOrganized(const PointCloud& cloud, const SamplingParams& params, Surf
           if (!(range2 > 0.0f)) continue;
           s.sample_of_point[i] = static_cast<std::int32_t>(k);
           min_range2 = std::min(min_range2, range2);
+          block_range2[m] = range2;
+          block_index[m] = static_cast<std::uint32_t>(i);
+          ++m;
         }
       }
-      if (!std::isfinite(min_range2)) continue;
+      if (m == 0) continue;
       const double rmin = std::sqrt(static_cast<double>(min_range2));
       const double limit = rmin + s.MaxJump(rmin, params.noise);
       const float keep2 = static_cast<float>(limit * limit);
       Eigen::Vector3f sum = Eigen::Vector3f::Zero();
       int cr = 0, cg = 0, cb = 0;
       std::uint32_t count = 0;
-      for (int r = r0; r < r1; ++r) {
-        for (int c = c0; c < c1; ++c) {
-          const std::size_t i = static_cast<std::size_t>(r) * cw + c;
-          if (s.sample_of_point[i] < 0) continue;
-          const Eigen::Vector3f& p = cloud.points[i];
-          if (p.squaredNorm() > keep2) continue;
-          sum += p;
-          if (colours) {
-            cr += cloud.colours[i].r;
-            cg += cloud.colours[i].g;
-            cb += cloud.colours[i].b;
-          }
-          ++count;
+      for (std::size_t j = 0; j < m; ++j) {
+        if (block_range2[j] > keep2) continue;
+        const std::size_t i = block_index[j];
+        sum += cloud.points[i];
+        if (colours) {
+          cr += cloud.colours[i].r;
+          cg += cloud.colours[i].g;
+          cb += cloud.colours[i].b;
         }
+        ++count;
       }
       s.point_count[k] = count;
       s.valid[k] = 1;
@@ -168,7 +171,9 @@ void SampleOrganized(const PointCloud& cloud, const SamplingParams& params, Surf
   std::vector<std::uint8_t> edge_sample(n, 0);
   std::vector<float> jump2(n, 0.0f);
   for (std::size_t k = 0; k < n; ++k) {
-    if (s.valid[k]) jump2[k] = static_cast<float>(std::pow(s.MaxJump(s.range[k], params.noise), 2));
+    if (!s.valid[k]) continue;
+    const double jump = s.MaxJump(s.range[k], params.noise);
+    jump2[k] = static_cast<float>(jump * jump);
   }
   // The tolerance at the nearer of the two ranges.
   const auto connected = [&](std::size_t a, std::size_t b) {
@@ -405,14 +410,6 @@ void SampleUnorganized(const PointCloud& cloud, const SamplingParams& params, Su
 }
 
 }  // namespace
-
-double SurfaceSamples::Spacing(double range_m) const {
-  return organized ? range_m * spacing_per_m : voxel_size_m;
-}
-
-double SurfaceSamples::MaxJump(double range_m, const NoiseModel& noise) const {
-  return noise.max_jump_spacings * Spacing(range_m) + 3.0 * noise.Sigma(range_m);
-}
 
 SurfaceSamples SampleSurface(const PointCloud& cloud, const SamplingParams& params) {
   cloud.Validate();

@@ -69,9 +69,13 @@ struct SurfaceSamples {
 
   std::size_t size() const { return position.size(); }
   /// Largest distance (metres) between neighbouring samples on one surface at this range.
-  double MaxJump(double range_m, const NoiseModel& noise) const;
+  double MaxJump(double range_m, const NoiseModel& noise) const {
+    return noise.max_jump_spacings * Spacing(range_m) + 3.0 * noise.Sigma(range_m);
+  }
   /// Lateral distance between neighbouring samples at this range (metres).
-  double Spacing(double range_m) const;
+  double Spacing(double range_m) const {
+    return organized ? range_m * spacing_per_m : voxel_size_m;
+  }
 };
 
 /// Samples a cloud (organized or not). Throws std::invalid_argument for an inconsistent cloud

@@ -142,10 +142,25 @@ std::optional<TableSamples> FindTableInSamples(const SurfaceSamples& s,
   for (std::uint32_t i : candidates) {
     tolerance[i] = static_cast<float>(params.InlierDistance(s.range[i], noise));
   }
-  const auto is_inlier = [&](std::uint32_t i, const Eigen::Vector4f& plane, float cos_limit) {
-    if (std::abs(plane.head<3>().dot(s.position[i]) + plane.w()) > tolerance[i]) return false;
-    return std::abs(s.normal[i].dot(plane.head<3>())) >= cos_limit;
+  const auto inlier = [](const Eigen::Vector3f& position, const Eigen::Vector3f& normal, float tol,
+                         const Eigen::Vector4f& plane, float cos_limit) {
+    if (std::abs(plane.head<3>().dot(position) + plane.w()) > tol) return false;
+    return std::abs(normal.dot(plane.head<3>())) >= cos_limit;
   };
+  const auto is_inlier = [&](std::uint32_t i, const Eigen::Vector4f& plane, float cos_limit) {
+    return inlier(s.position[i], s.normal[i], tolerance[i], plane, cos_limit);
+  };
+  // The subsample's data side by side: every hypothesis is scored on all of it.
+  std::vector<Eigen::Vector3f> sub_position, sub_normal;
+  std::vector<float> sub_tolerance;
+  sub_position.reserve(subsample.size());
+  sub_normal.reserve(subsample.size());
+  sub_tolerance.reserve(subsample.size());
+  for (std::uint32_t i : subsample) {
+    sub_position.push_back(s.position[i]);
+    sub_normal.push_back(s.normal[i]);
+    sub_tolerance.push_back(tolerance[i]);
+  }
   const auto as_float = [](const Plane& p) {
     return Eigen::Vector4f(static_cast<float>(p.normal.x()), static_cast<float>(p.normal.y()),
                            static_cast<float>(p.normal.z()), static_cast<float>(p.offset));
@@ -179,7 +194,9 @@ std::optional<TableSamples> FindTableInSamples(const SurfaceSamples& s,
       continue;
     }
     std::size_t score = 0;
-    for (std::uint32_t i : subsample) score += is_inlier(i, pf, cos_normal_f) ? 1 : 0;
+    for (std::size_t j = 0; j < sub_position.size(); ++j) {
+      score += inlier(sub_position[j], sub_normal[j], sub_tolerance[j], pf, cos_normal_f) ? 1 : 0;
+    }
     if (score > best_score) {
       best_score = score;
       best = plane;

@@ -185,6 +185,29 @@ void Finish(const worldmodel::PointCloud& cloud, const SurfaceSamples& s, const 
   result.timings.total_ms = Ms(t0, t_end);
 }
 
+// The parameters for a cloud: coarser sampling for an oversized organized cloud (see
+// SegmentationParams::max_organized_points), with a note saying so.
+SegmentationParams ForCloudSize(const worldmodel::PointCloud& cloud,
+                                const SegmentationParams& params, std::vector<std::string>& notes) {
+  const std::size_t max = params.max_organized_points;
+  if (!cloud.organized() || max == 0 || cloud.size() <= max) return params;
+  int k = static_cast<int>(std::ceil(std::sqrt(double(cloud.size()) / double(max))));
+  k = std::max(1, std::min(k, 64 / std::max(1, params.sampling.grid_stride)));
+  if (k == 1) return params;
+  SegmentationParams p = params;
+  p.sampling.grid_stride *= k;
+  const int k2 = k * k;
+  p.objects.min_segment_points *= k2;
+  p.objects.min_object_points *= k2;
+  p.objects.appendage_max_points *= k2;
+  notes.push_back("the cloud has " + std::to_string(cloud.size()) + " points, more than " +
+                  std::to_string(max) + ": sampled every " +
+                  std::to_string(p.sampling.grid_stride) + " x " +
+                  std::to_string(p.sampling.grid_stride) + " pixels (" + std::to_string(k) +
+                  " times coarser) to bound time and memory; every point is still labelled");
+  return p;
+}
+
 }  // namespace
 
 void SegmentationParams::Validate() const {
@@ -208,10 +231,12 @@ std::string SegmentationStatusName(SegmentationStatus status) {
   return "unknown";
 }
 
-SegmentationResult Segment(const worldmodel::PointCloud& cloud, const SegmentationParams& params) {
+SegmentationResult Segment(const worldmodel::PointCloud& cloud,
+                           const SegmentationParams& requested) {
   const Clock::time_point t0 = Clock::now();
-  params.Validate();
+  requested.Validate();
   SegmentationResult result;
+  const SegmentationParams params = ForCloudSize(cloud, requested, result.notes);
   const SurfaceSamples samples = SampleSurface(cloud, params.sampling);
   const Clock::time_point t_table = Clock::now();
   result.timings.sampling_ms = Ms(t0, t_table);
@@ -240,12 +265,15 @@ SegmentationResult Segment(const worldmodel::PointCloud& cloud, const Segmentati
 }
 
 SegmentationResult SegmentOnTable(const worldmodel::PointCloud& cloud, const Table& table,
-                                  const SegmentationParams& params) {
+                                  const SegmentationParams& requested) {
   const Clock::time_point t0 = Clock::now();
-  params.Validate();
+  requested.Validate();
+  std::vector<std::string> notes;
+  const SegmentationParams params = ForCloudSize(cloud, requested, notes);
   const SurfaceSamples samples = SampleSurface(cloud, params.sampling);
   const double sampling_ms = Ms(t0, Clock::now());
   SegmentationResult result = SegmentOnTable(cloud, samples, table, params);
+  result.notes = std::move(notes);
   result.timings.sampling_ms = sampling_ms;
   result.timings.total_ms += sampling_ms;
   return result;

@@ -29,6 +29,13 @@ struct SegmentationParams {
   TableFinderParams table;
   ObjectSegmenterParams objects;
   ShapeParams shapes;
+  /// Segment, SegmentOnTable (without samples): an organized cloud of more points than this is
+  /// sampled k times more coarsely (grid_stride x k, the smallest k that brings it down to this
+  /// size's sample count), and the point counts of `objects` (min_segment_points,
+  /// min_object_points, appendage_max_points) grow by k^2 to match, with a note: a 5-megapixel
+  /// cloud segments like a VGA one of the same view, in bounded time, and every input point is
+  /// still labelled. 0 disables.
+  std::size_t max_organized_points = 4 * 640 * 480;
 
   /// Throws std::invalid_argument when a value is out of range.
   void Validate() const;
@@ -76,7 +83,8 @@ struct SegmentationResult {
   /// its handle are two parts of one object). Empty otherwise.
   std::vector<std::uint32_t> part_labels;
   SegmentationTimings timings;
-  ObjectSamples diagnostics;  ///< sample-level object ids and counts (pieces, joins)
+  ObjectSamples diagnostics;       ///< sample-level object ids and counts (pieces, joins)
+  std::vector<std::string> notes;  ///< how the input was handled (coarser sampling), for people
 };
 
 /// Segments a cloud (organized or not) into the table and the objects on it: finds the table

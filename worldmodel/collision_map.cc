@@ -9,6 +9,7 @@
 #include <fstream>
 #include <limits>
 #include <stdexcept>
+#include <unordered_map>
 #include <unordered_set>
 
 #include <octomap/OcTree.h>
@@ -33,8 +34,16 @@ Eigen::Vector3i Unpack(std::uint64_t k) {
           static_cast<int>(((k >> 21) & mask) - kOffset), static_cast<int>((k & mask) - kOffset)};
 }
 
-bool InRange(const Eigen::Vector3d& p, double voxel) {
-  return p.allFinite() && (p.array().abs() < 0.9 * kOffset * voxel).all();
+// Finite and within the packed range (a NaN fails every comparison).
+inline bool InRange(const Eigen::Vector3d& p, double voxel) {
+  const double limit = 0.9 * kOffset * voxel;
+  return std::abs(p.x()) < limit && std::abs(p.y()) < limit && std::abs(p.z()) < limit;
+}
+
+// std::floor of a finite value well inside the int64 range, without a libm call.
+inline std::int64_t FloorToInt(double q) {
+  const auto i = static_cast<std::int64_t>(q);
+  return q < static_cast<double>(i) ? i - 1 : i;
 }
 
 /// A sparse set of occupied cubes on a regular grid.
@@ -42,10 +51,12 @@ class VoxelSet {
  public:
   explicit VoxelSet(double voxel) : voxel_(voxel) {}
   double voxel() const { return voxel_; }
-  std::int64_t Index(double c) const { return static_cast<std::int64_t>(std::floor(c / voxel_)); }
+  std::int64_t Index(double c) const { return FloorToInt(c / voxel_); }
   void Insert(const Eigen::Vector3d& p) {
     keys_.insert(Pack(Index(p.x()), Index(p.y()), Index(p.z())));
   }
+  void InsertKey(std::uint64_t key) { keys_.insert(key); }
+  void Reserve(std::size_t n) { keys_.reserve(n); }
   bool ContainsCell(std::int64_t x, std::int64_t y, std::int64_t z) const {
     return keys_.count(Pack(x, y, z)) > 0;
   }
@@ -98,6 +109,50 @@ class VoxelSet {
   std::unordered_set<std::uint64_t> keys_;
 };
 
+// The box of grid indices that a set of points occupies, for dense per-cell bookkeeping where it
+// is small enough (a hash lookup per point costs several times a dense one).
+class IndexBox {
+ public:
+  /// Over the points for which `use` is true, on a grid of `cell` metres.
+  template <typename Use>
+  IndexBox(const Eigen::Vector3d* p, std::size_t count, double cell, Use&& use) : cell_(cell) {
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+    Eigen::Vector3d hi = -lo;
+    for (std::size_t n = 0; n < count; ++n) {
+      if (!use(p[n])) continue;
+      lo = lo.cwiseMin(p[n]);
+      hi = hi.cwiseMax(p[n]);
+    }
+    if (!(lo.array() <= hi.array()).all()) return;
+    for (int d = 0; d < 3; ++d) {
+      // One cell of slack on each side: a point's own index may round to a neighbour of the
+      // bounds' index.
+      lo_[d] = static_cast<std::int64_t>(std::floor(lo[d] / cell)) - 1;
+      dims_[d] = static_cast<std::int64_t>(std::floor(hi[d] / cell)) + 2 - lo_[d];
+    }
+    empty_ = false;
+  }
+  bool empty() const { return empty_; }
+  double cells() const { return double(dims_[0]) * double(dims_[1]) * double(dims_[2]); }
+  /// The dense index of a cell inside the box, or -1 outside it.
+  std::int64_t Of(std::int64_t x, std::int64_t y, std::int64_t z) const {
+    x -= lo_[0];
+    y -= lo_[1];
+    z -= lo_[2];
+    if (x < 0 || y < 0 || z < 0 || x >= dims_[0] || y >= dims_[1] || z >= dims_[2]) return -1;
+    return (x * dims_[1] + y) * dims_[2] + z;
+  }
+
+ private:
+  double cell_;
+  bool empty_ = true;
+  std::int64_t lo_[3] = {0, 0, 0};
+  std::int64_t dims_[3] = {0, 0, 0};
+};
+
+// Dense bookkeeping is used up to this many cells (one byte each for the stereo layer).
+constexpr double kMaxDenseCells = 16.0 * (1 << 20);
+
 // Axis-aligned bounds of each known object grown by a margin: a cheap first test before the
 // signed distance.
 std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> GrownBounds(
@@ -138,15 +193,19 @@ class DenseVoxelBits {
     if (bits_.empty()) return false;
     Eigen::Vector3i a, b;
     for (int d = 0; d < 3; ++d) {
-      a[d] = std::max(lo_[d], static_cast<int>(std::floor((c[d] - reach) / voxel_)));
-      b[d] = std::min(lo_[d] + dims_[d] - 1, static_cast<int>(std::floor((c[d] + reach) / voxel_)));
+      a[d] = std::max(lo_[d], static_cast<int>(FloorToInt((c[d] - reach) / voxel_)));
+      b[d] = std::min(lo_[d] + dims_[d] - 1, static_cast<int>(FloorToInt((c[d] + reach) / voxel_)));
       if (a[d] > b[d]) return false;
     }
     for (int x = a.x(); x <= b.x(); ++x) {
       for (int y = a.y(); y <= b.y(); ++y) {
+        // The cells along z are consecutive bits: skip the run when none is set.
+        const std::size_t first = Bit(Eigen::Vector3i(x, y, a.z()) - lo_);
+        const std::size_t last = first + static_cast<std::size_t>(b.z() - a.z());
+        if (!AnyBit(first, last)) continue;
         for (int z = a.z(); z <= b.z(); ++z) {
           const Eigen::Vector3i i(x, y, z);
-          const std::size_t bit = Bit(i - lo_);
+          const std::size_t bit = first + static_cast<std::size_t>(z - a.z());
           if (!((bits_[bit / 64] >> (bit % 64)) & 1)) continue;
           const Eigen::Vector3d centre = (i.cast<double>().array() + 0.5).matrix() * voxel_;
           if (((centre - c).cwiseAbs().array() <= reach).all()) return true;
@@ -157,6 +216,16 @@ class DenseVoxelBits {
   }
 
  private:
+  // Whether any bit in [first, last] is set.
+  bool AnyBit(std::size_t first, std::size_t last) const {
+    for (std::size_t w = first / 64; w <= last / 64; ++w) {
+      std::uint64_t word = bits_[w];
+      if (w == first / 64) word &= ~std::uint64_t{0} << (first % 64);
+      if (w == last / 64 && last % 64 != 63) word &= (std::uint64_t{1} << (last % 64 + 1)) - 1;
+      if (word) return true;
+    }
+    return false;
+  }
   std::size_t Bit(const Eigen::Vector3i& r) const {
     return (static_cast<std::size_t>(r.x()) * dims_.y() + r.y()) * dims_.z() + r.z();
   }
@@ -194,8 +263,24 @@ struct CollisionMap::Impl {
   explicit Impl(const CollisionMapParams& p)
       : stereo(p.stereo_voxel_m), laser(p.laser_resolution_m), octree(p.laser_resolution_m) {}
   VoxelSet stereo;
-  VoxelSet laser;  // mirrors the occupied OctoMap leaves, for constant-time lookups
+  VoxelSet laser;  // the occupied laser cells, for constant-time lookups
+  // The OctoMap of layer 3 is only an export format (queries use `laser`): its leaves are kept as
+  // keys and the tree is built when it is first written, which saves inserting every cell and
+  // updating the inner nodes on each update (about 7 % of a perception update).
+  std::vector<octomap::OcTreeKey> laser_keys;
+  bool octree_built = true;
   octomap::OcTree octree;
+
+  void BuildOctree() {
+    if (octree_built) return;
+    octree.clear();
+    for (const auto& key : laser_keys) {
+      octree.setNodeValue(key, octree.getClampingThresMaxLog(), /*lazy_eval=*/true);
+    }
+    octree.updateInnerOccupancy();
+    octree.prune();
+    octree_built = true;
+  }
 };
 
 CollisionMap::CollisionMap(CollisionMapParams params) : params_(params) {
@@ -224,20 +309,76 @@ const KnownObject* CollisionMap::FindKnownObject(const std::string& id) const {
 }
 
 void CollisionMap::SetStereoPoints(const std::vector<Eigen::Vector3d>& p_base) {
-  impl_->stereo.clear();
-  const auto bounds = GrownBounds(known_, params_.known_object_margin_m);
-  for (const auto& p : p_base) {
-    if (!InRange(p, params_.stereo_voxel_m)) continue;
-    bool known = false;
+  SetStereoPoints(p_base.data(), p_base.size());
+}
+
+void CollisionMap::SetStereoPoints(const Eigen::Vector3d* p_base, std::size_t count) {
+  VoxelSet& stereo = impl_->stereo;
+  stereo.clear();
+  const double margin = params_.known_object_margin_m;
+  const double voxel = params_.stereo_voxel_m;
+  // Every point of a voxel lies within half its diagonal of the centre, and signed distances
+  // are 1-Lipschitz: a voxel whose centre is farther than margin + half diagonal from every known
+  // object holds no point of one, and a voxel whose centre is nearer than margin - half diagonal
+  // to one holds nothing else. Only the voxels in between test their points one by one, and a
+  // voxel is inserted (and its other points skipped) at its first point of no object. The
+  // allowance covers rounding in the index and the distances.
+  const double half_diagonal = 0.5 * std::sqrt(3.0) * voxel + 1e-9;
+  const auto point_bounds = GrownBounds(known_, margin);
+  const auto voxel_bounds = GrownBounds(known_, margin + half_diagonal);
+  const auto inside = [](const std::pair<Eigen::Vector3d, Eigen::Vector3d>& b,
+                         const Eigen::Vector3d& p) {
+    return (p.array() >= b.first.array()).all() && (p.array() <= b.second.array()).all();
+  };
+  const auto point_known = [&](const Eigen::Vector3d& p) {
     for (std::size_t i = 0; i < known_.size(); ++i) {
-      const auto& [lo, hi] = bounds[i];
-      if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
-      if (SignedDistance(known_[i].shape, p) <= params_.known_object_margin_m) {
-        known = true;
-        break;
-      }
+      if (inside(point_bounds[i], p) && SignedDistance(known_[i].shape, p) <= margin) return true;
     }
-    if (!known) impl_->stereo.Insert(p);
+    return false;
+  };
+  enum State : std::uint8_t { kFree, kKnown, kMixed, kInserted };
+  const auto classify = [&](const Eigen::Vector3d& centre) -> std::uint8_t {
+    std::uint8_t state = kFree;
+    for (std::size_t i = 0; i < known_.size(); ++i) {
+      if (!inside(voxel_bounds[i], centre)) continue;
+      const double d = SignedDistance(known_[i].shape, centre);
+      if (d + half_diagonal <= margin) return kKnown;
+      if (d - half_diagonal <= margin) state = kMixed;
+    }
+    return state;
+  };
+  // Per voxel state: a dense array over the points' box when it is small enough, else a hash map.
+  const IndexBox box(p_base, count, voxel,
+                     [&](const Eigen::Vector3d& p) { return InRange(p, voxel); });
+  const bool dense = !box.empty() && box.cells() <= kMaxDenseCells;
+  constexpr std::uint8_t kUnseen = 0xff;
+  std::vector<std::uint8_t> dense_state(dense ? static_cast<std::size_t>(box.cells()) : 0, kUnseen);
+  std::unordered_map<std::uint64_t, std::uint8_t> sparse_state;
+  // A stereo frame has about ten points per occupied voxel.
+  stereo.Reserve(count / 8);
+  // Neighbouring points of an organized cloud mostly share a voxel: remember the last one.
+  std::uint64_t last_key = 0;
+  std::uint8_t* last = nullptr;
+  for (std::size_t n = 0; n < count; ++n) {
+    const Eigen::Vector3d& p = p_base[n];
+    if (!InRange(p, voxel)) continue;
+    const std::int64_t ix = stereo.Index(p.x()), iy = stereo.Index(p.y()), iz = stereo.Index(p.z());
+    const std::uint64_t key = Pack(ix, iy, iz);
+    if (!last || key != last_key) {
+      std::int64_t at = dense ? box.Of(ix, iy, iz) : -1;
+      last = at >= 0 ? &dense_state[static_cast<std::size_t>(at)]
+                     : &sparse_state.try_emplace(key, kUnseen).first->second;
+      if (*last == kUnseen) {
+        *last = classify(stereo.Centre(
+            Eigen::Vector3i(static_cast<int>(ix), static_cast<int>(iy), static_cast<int>(iz))));
+      }
+      last_key = key;
+    }
+    std::uint8_t& state = *last;
+    if (state == kKnown || state == kInserted) continue;
+    if (state == kMixed && point_known(p)) continue;
+    stereo.InsertKey(key);
+    state = kInserted;
   }
 }
 
@@ -249,26 +390,48 @@ void CollisionMap::SetLaserPoints(const std::vector<Eigen::Vector3d>& p_base,
   auto& tree = impl_->octree;
   tree.clear();
   impl_->laser.clear();
+  impl_->laser_keys.clear();
+  impl_->octree_built = false;
   // Each update rebuilds layer 3 from one sweep, so the returns are inserted as occupied cells
   // without carving free space along their rays: carving only matters for a map that persists
   // across sweeps, and it costs about 100 ms per sweep here. A sweep has about ten returns per
   // cell, so the cells are found first and each is tested once.
   const double range2 = params_.laser_max_range_m * params_.laser_max_range_m;
   std::vector<octomap::OcTreeKey> cells;
+  const auto use = [&](const Eigen::Vector3d& p) {
+    return InRange(p, params_.laser_resolution_m) &&
+           (p - sensor_origin_base).squaredNorm() <= range2;
+  };
+  // Cells seen: a dense bit per cell of the points' box when it is small enough, else a hash set.
+  // OctoMap keys are the cell index plus a constant (2^15), so the box is in those units.
+  const double res = params_.laser_resolution_m;
+  const IndexBox box(p_base.data(), p_base.size(), res, use);
+  const bool dense = !box.empty() && box.cells() <= 8 * kMaxDenseCells;
+  std::vector<std::uint64_t> seen_bits(dense ? static_cast<std::size_t>(box.cells()) / 64 + 1 : 0);
   std::unordered_set<std::uint64_t> seen;
-  seen.reserve(p_base.size() / 4);
   for (const auto& p : p_base) {
-    if (!InRange(p, params_.laser_resolution_m) ||
-        (p - sensor_origin_base).squaredNorm() > range2) {
-      continue;
-    }
+    if (!use(p)) continue;
     octomap::OcTreeKey key;
     if (!tree.coordToKeyChecked(p.x(), p.y(), p.z(), key)) continue;
-    const std::uint64_t packed =
-        (std::uint64_t{key[0]} << 32) | (std::uint64_t{key[1]} << 16) | std::uint64_t{key[2]};
-    if (seen.insert(packed).second) cells.push_back(key);
+    const std::int64_t at = dense
+                                ? box.Of(std::int64_t{key[0]} - 32768, std::int64_t{key[1]} - 32768,
+                                         std::int64_t{key[2]} - 32768)
+                                : -1;
+    bool fresh;
+    if (at >= 0) {
+      std::uint64_t& word = seen_bits[static_cast<std::size_t>(at) / 64];
+      const std::uint64_t bit = std::uint64_t{1} << (at % 64);
+      fresh = !(word & bit);
+      word |= bit;
+    } else {
+      const std::uint64_t packed =
+          (std::uint64_t{key[0]} << 32) | (std::uint64_t{key[1]} << 16) | std::uint64_t{key[2]};
+      fresh = seen.insert(packed).second;
+    }
+    if (fresh) cells.push_back(key);
   }
 
+  impl_->laser.Reserve(cells.size());
   const double half = 0.5 * params_.laser_resolution_m;
   // The stereo layer covers a cell when a stereo voxel lies in it or touches it: the two sensors
   // disagree by about a centimetre, and OctoMap bins in float, so a surface both see may fall into
@@ -288,11 +451,9 @@ void CollisionMap::SetLaserPoints(const std::vector<Eigen::Vector3d>& p_base,
     }
     if (!covered) {
       impl_->laser.Insert(c);
-      tree.setNodeValue(key, tree.getClampingThresMaxLog(), /*lazy_eval=*/true);
+      impl_->laser_keys.push_back(key);
     }
   }
-  tree.updateInnerOccupancy();
-  tree.prune();
 }
 
 std::size_t CollisionMap::stereo_voxel_count() const { return impl_->stereo.size(); }
@@ -424,6 +585,7 @@ void CollisionMap::WriteLaserOctree(const std::string& path) const {
     const int saved = ::dup(STDERR_FILENO);
     const int null = ::open("/dev/null", O_WRONLY);
     if (saved >= 0 && null >= 0) ::dup2(null, STDERR_FILENO);
+    impl_->BuildOctree();
     ok = impl_->octree.writeBinaryConst(out) && out.flush();
     std::fflush(stderr);
     if (saved >= 0) {

@@ -89,6 +89,8 @@ class CollisionMap {
   /// Replaces layer 2 from stereo points in base_link (NaN points skipped); points that belong to
   /// a known object are dropped. Call after SetKnownObjects.
   void SetStereoPoints(const std::vector<Eigen::Vector3d>& p_base);
+  /// As above, on `count` points from `p_base` (a part of a larger buffer, without a copy).
+  void SetStereoPoints(const Eigen::Vector3d* p_base, std::size_t count);
   /// Replaces layer 3: inserts laser points (base_link) within laser_max_range_m of
   /// `sensor_origin_base` into an OctoMap as occupied cells, then drops cells that a stereo voxel
   /// covers (lies in or touches) or whose centre lies within the margin of a known object. Call
@@ -119,8 +121,9 @@ class CollisionMap {
   std::vector<std::string> OverlappingObjects(const Shape& shape_base,
                                               double tolerance_m = 0.0) const;
 
-  /// Writes layer 3 as an OctoMap binary tree (.bt, opens in octovis). Throws std::runtime_error
-  /// when the file cannot be written.
+  /// Writes layer 3 as an OctoMap binary tree (.bt, opens in octovis). The tree is built from the
+  /// layer's cells on the first write after SetLaserPoints (so two threads must not write the
+  /// same map at once). Throws std::runtime_error when the file cannot be written.
   void WriteLaserOctree(const std::string& path) const;
 
   /// Points for a dump: known objects sampled on their surfaces every `spacing_m`, stereo voxel

@@ -7,7 +7,9 @@
 
 #include "drivers/pcd/recording.h"
 #include "drivers/sim/simulated_pr2.h"
+#include "pipeline/cloud_thinning.h"
 #include "pipeline/scene_comparison.h"
+#include "segmentation/tabletop_segmenter.h"
 #include "worldmodel/scene_yaml.h"
 
 namespace pickplace::pipeline {
@@ -154,6 +156,116 @@ TEST(PerceptionTest, ACloudInTheWrongFrameSaysSo) {
   bool says_viewpoint = false;
   for (const auto& n : r.world.notes) says_viewpoint |= n.find("VIEWPOINT") != std::string::npos;
   EXPECT_TRUE(says_viewpoint);
+}
+
+TEST(PerceptionTest, ThinCloudKeepsEveryKthRowAndColumnOrPoint) {
+  worldmodel::PointCloud grid;
+  grid.width = 10;
+  grid.height = 7;
+  for (int r = 0; r < 7; ++r) {
+    for (int c = 0; c < 10; ++c) {
+      grid.points.emplace_back(c, r, 1.0f);
+      grid.colours.push_back({std::uint8_t(c), std::uint8_t(r), 0});
+    }
+  }
+  grid.X_base_sensor.translation() = Eigen::Vector3d(1, 2, 3);
+  worldmodel::PointCloud out;
+  // 70 points to at most 20: k = 2 keeps 5 x 4 = 20.
+  EXPECT_EQ(ThinCloud(grid, 20, out), 2u);
+  ASSERT_EQ(out.width, 5u);
+  ASSERT_EQ(out.height, 4u);
+  ASSERT_EQ(out.size(), 20u);
+  out.Validate();
+  EXPECT_EQ(out.points[5 + 2], Eigen::Vector3f(4, 2, 1));  // row 1, column 2 of the thinned grid
+  EXPECT_EQ(out.colours[5 + 2].r, 4);
+  EXPECT_TRUE(out.X_base_sensor.isApprox(grid.X_base_sensor));
+  // 70 to at most 19: k = 2 is not enough, k = 3 keeps 4 x 3.
+  EXPECT_EQ(ThinCloud(grid, 19, out), 3u);
+  EXPECT_EQ(out.size(), 12u);
+  EXPECT_EQ(ThinCloud(grid, 70, out), 1u);
+  EXPECT_EQ(out.size(), 70u);
+  worldmodel::PointCloud line = grid;
+  line.width = 70;
+  line.height = 1;
+  EXPECT_EQ(ThinCloud(line, 30, out), 3u);
+  ASSERT_EQ(out.size(), 24u);
+  EXPECT_EQ(out.points[1], line.points[3]);
+  EXPECT_THROW(ThinCloud(grid, 0, out), std::invalid_argument);
+}
+
+TEST(PerceptionTest, AnOversizedCloudIsThinnedAndStillGivesTheTrueWorld) {
+  const drivers::Recording rec = drivers::ReadRecording(Datasets() + "/recordings/swap");
+  SensorFrame frame = rec.frames.at(0);
+  frame.stereo = ResampleOrganized(frame.stereo, 1600, 1200);  // 1.92 M points
+  Perception perception;
+  const PerceptionResult r = perception.Update(frame);
+  EXPECT_EQ(r.stereo_thinning, 2u);
+  EXPECT_EQ(r.segmentation.stereo_labels.size(), 800u * 600u);
+  bool said = false;
+  for (const auto& n : r.world.notes)
+    said |= n.find("thinned to every 2nd row") != std::string::npos;
+  EXPECT_TRUE(said);
+  ExpectAccurate(r, LoadShipped("swap"));
+}
+
+TEST(PerceptionTest, ACloudFarOutsideTheWorkspaceSaysWhereItIs) {
+  SensorFrame frame = Simulate(LoadShipped("swap"), 1);
+  frame.stereo.X_base_sensor.pretranslate(Eigen::Vector3d(50.0, 0.0, 0.0));
+  frame.laser.reset();
+  Perception perception;
+  const auto r = perception.Update(frame);
+  EXPECT_FALSE(r.world.table.has_value());
+  EXPECT_TRUE(r.world.objects.empty());
+  ASSERT_FALSE(r.world.notes.empty());
+  EXPECT_EQ(r.world.notes.front().rfind("no table in view: all ", 0), 0u) << r.world.notes.front();
+  EXPECT_NE(r.world.notes.front().find("the nearest is 5"), std::string::npos);
+  EXPECT_EQ(r.world.collision_map.stereo_voxel_count(), 0u);
+}
+
+TEST(PerceptionTest, AnEmptyCabinetSaysThereIsNothingToMove) {
+  worldmodel::Scene scene = LoadShipped("swap");
+  std::vector<worldmodel::SceneObject> books;
+  for (const auto& o : scene.objects) {
+    if (!o.movable) books.push_back(o);
+  }
+  scene.objects = books;
+  Perception perception;
+  const auto r = perception.Update(Simulate(scene, 1));
+  ASSERT_TRUE(r.world.table.has_value());
+  ASSERT_TRUE(r.world.cabinet.has_value());
+  EXPECT_TRUE(r.world.objects.empty());
+  bool said = false;
+  for (const auto& n : r.world.notes) said |= n.rfind("no movable objects", 0) == 0;
+  EXPECT_TRUE(said);
+  // The full scene says nothing of the kind.
+  Perception full;
+  for (const auto& n : full.Update(Simulate(LoadShipped("swap"), 1)).world.notes) {
+    EXPECT_EQ(n.find("no movable objects"), std::string::npos) << n;
+  }
+}
+
+// Segment on a cloud of 16 VGA frames' pixels (four times the limit) samples it twice as coarsely,
+// labels every point, and finds what it finds at 640 x 480.
+TEST(PerceptionTest, SegmentSamplesAnOversizedCloudMoreCoarsely) {
+  const drivers::Recording rec = drivers::ReadRecording(Datasets() + "/recordings/swap");
+  segmentation::SegmentationParams params;
+  params.frame = segmentation::WorkFrame::kBase;
+  params.table.up = Eigen::Vector3d::UnitZ();
+  const auto vga = segmentation::Segment(rec.frames.at(0).stereo, params);
+  const worldmodel::PointCloud big = ResampleOrganized(rec.frames.at(0).stereo, 2560, 1920);
+  const auto r = segmentation::Segment(big, params);
+  ASSERT_EQ(r.status, segmentation::SegmentationStatus::kOk);
+  EXPECT_EQ(r.labels.size(), big.size());
+  ASSERT_EQ(r.notes.size(), 1u);
+  EXPECT_NE(r.notes[0].find("sampled every 4 x 4 pixels (2 times coarser)"), std::string::npos)
+      << r.notes[0];
+  EXPECT_TRUE(vga.notes.empty());
+  EXPECT_EQ(r.objects.size(), vga.objects.size());
+  ASSERT_TRUE(r.table && vga.table);
+  EXPECT_NEAR(r.table->height_m, vga.table->height_m, 0.003);
+  params.max_organized_points = 0;  // off: as many samples as the pixels ask for
+  EXPECT_TRUE(segmentation::Segment(ResampleOrganized(rec.frames.at(0).stereo, 1280, 960), params)
+                  .notes.empty());
 }
 
 TEST(PerceptionTest, InconsistentCloudsAndParametersThrow) {

@@ -1,5 +1,6 @@
 #include "worldmodel/collision_map.h"
 
+#include <cmath>
 #include <filesystem>
 #include <random>
 #include <set>
@@ -97,6 +98,48 @@ TEST(CollisionMapTest, LaserLayerMatchesBruteForceRule) {
     }
     EXPECT_EQ(got, expected) << "trial " << trial;
     EXPECT_GT(expected.size(), 100u);
+  }
+}
+
+// The stereo layer against a brute-force statement of its rule: a voxel is occupied when at
+// least one of its points lies farther than the margin from every known object. The points are
+// dense around the objects' surfaces, where whole voxels are decided from their centres and the
+// voxels in between point by point.
+TEST(CollisionMapTest, StereoLayerMatchesBruteForceRule) {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(-0.12, 0.12);
+  const std::vector<KnownObject> known = Known();
+  for (int trial = 0; trial < 4; ++trial) {
+    CollisionMap map;
+    map.SetKnownObjects(known);
+    std::vector<Eigen::Vector3d> stereo;
+    for (int i = 0; i < 20000; ++i) stereo.emplace_back(0.9 + u(rng), -0.1 + u(rng), 0.78 + u(rng));
+    // A few far away (another voxel grid region) and some that are not points at all.
+    for (int i = 0; i < 50; ++i) stereo.emplace_back(5.0 + u(rng), u(rng), u(rng));
+    stereo.emplace_back(std::nan(""), 0.0, 0.0);
+    if (trial % 2) {
+      map.SetStereoPoints(stereo);
+    } else {
+      map.SetStereoPoints(stereo.data(), stereo.size());
+    }
+    const double voxel = map.params().stereo_voxel_m;
+    const double margin = map.params().known_object_margin_m;
+    std::set<std::tuple<long, long, long>> expected;
+    for (const auto& p : stereo) {
+      if (!p.allFinite()) continue;
+      bool is_known = false;
+      for (const auto& k : known) is_known = is_known || SignedDistance(k.shape, p) <= margin;
+      if (is_known) continue;
+      const Eigen::Vector3d idx = (p / voxel).array().floor();
+      expected.emplace(long(idx.x()), long(idx.y()), long(idx.z()));
+    }
+    std::set<std::tuple<long, long, long>> got;
+    for (const auto& c : map.StereoVoxelCentres()) {
+      const Eigen::Vector3d idx = (c / voxel).array().floor();
+      got.emplace(long(idx.x()), long(idx.y()), long(idx.z()));
+    }
+    EXPECT_EQ(got, expected) << "trial " << trial;
+    EXPECT_GT(expected.size(), 1000u);
   }
 }
 
