@@ -21,7 +21,7 @@ pickplace_warnings(pickplace)
 
 # ROS 1 commands (live, sim-node) and rosbag recordings in simulate/process; see drivers/ros.
 if(PICKPLACE_WITH_ROS)
-  target_sources(pickplace PRIVATE live_command.cc sim_node_command.cc)
+  target_sources(pickplace PRIVATE live_command.cc live_planning.cc sim_node_command.cc)
   target_link_libraries(pickplace PRIVATE pickplace::ros)
   target_compile_definitions(pickplace PRIVATE PICKPLACE_WITH_ROS=1)
 endif()

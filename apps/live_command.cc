@@ -6,9 +6,12 @@
 #include "apps/cli.h"
 #include "apps/commands.h"
 #include "apps/json_writer.h"
+#include "apps/live_planning.h"
 #include "apps/world_outputs.h"
 #include "drivers/ros/live_node.h"
 #include "drivers/ros/ros_init.h"
+#include "worldmodel/scene_yaml.h"
+#include "worldmodel/world_from_scene.h"
 
 namespace pickplace::apps {
 
@@ -23,8 +26,17 @@ int RunLive(const std::vector<std::string>& args) {
       "(MarkerArray) and /pickplace/world (the world.json document, std_msgs/String).\n"
       "Services (std_srvs/Trigger): ~dump_collision_map (writes the process outputs into\n"
       "--dump-dir), ~reset. ROS arguments work as usual: __name:=NAME, from:=to remappings,\n"
-      "_dump_dir:=DIR. Planning on request (/pickplace/goal) is not wired yet: the node\n"
-      "answers on /pickplace/plan_status that no planner is available.");
+      "_dump_dir:=DIR.\n"
+      "Planning on request: a goal (std_msgs/String, e.g. 'KIn(thing1, park_a)') on\n"
+      "/pickplace/goal is planned with HPN against the newest clouds, one goal at a time (a goal\n"
+      "while one is worked on is refused); the plan tree (Graphviz dot) is published on\n"
+      "/pickplace/plan_tree and status lines on /pickplace/plan_status (planning, planned,\n"
+      "no plan, bad goal, busy, done, failed). Without --execute planning stops at the first\n"
+      "primitive that would move the robot, which is published (trajectory_msgs/JointTrajectory)\n"
+      "on /pickplace/planned_trajectory; with --execute every primitive is sent to the PR2's\n"
+      "controllers (/r_arm_controller/command, /head_traj_controller/command,\n"
+      "/r_gripper_controller/command as JointTrajectory) and the node waits for /joint_states\n"
+      "to reach each command's end, re-perceiving from the clouds that follow.");
   p.AddOption("stereo-topic", "TOPIC", "narrow-stereo PointCloud2",
               "/narrow_stereo_textured/points2");
   p.AddOption("scan-topic", "TOPIC", "tilting-laser LaserScan ('' for none)", "/tilt_scan");
@@ -32,6 +44,10 @@ int RunLive(const std::vector<std::string>& args) {
   p.AddOption("dump-dir", "DIR", "where ~dump_collision_map writes", "out/live");
   p.AddOption("max-updates", "N", "exit after N world-model updates (0: until SIGINT)", "0");
   p.AddOption("stats", "FILE", "write the latency and throughput figures as JSON on exit");
+  p.AddOption("scene", "FILE", "scene file whose named regions goals refer to", DefaultScenePath());
+  p.AddFlag("execute", "send planned primitives to the controllers (default: only publish them)");
+  p.AddOption("max-replans", "N", "replans allowed while executing a goal", "5");
+  p.AddOption("seed", "N", "seed of the motion planner", "1");
   p.AddFlag("quiet", "print nothing but errors");
   p.Parse(rest);
   if (p.help_requested()) {
@@ -45,22 +61,35 @@ int RunLive(const std::vector<std::string>& args) {
   options.dump_dir = p.Get("dump-dir");
   options.max_updates = p.GetUint("max-updates");
   options.quiet = p.Flag("quiet");
+  options.execute = p.Flag("execute");
+
+  LivePlanningOptions planning;
+  planning.regions_base = worldmodel::RegionsInBase(worldmodel::LoadScene(p.Get("scene")));
+  // As `pickplace run`: laser returns of a known object's faces scatter past the default margin.
+  planning.runner.perception.collision_map.laser_known_margin_m = 0.047;
+  planning.motion.move.seed = static_cast<unsigned>(p.GetUint("seed"));
+  planning.max_replans = static_cast<int>(p.GetUint("max-replans"));
 
   drivers::ros1::LiveNodeHooks hooks;
   const std::string source = "ros:" + drivers::ros1::NodeName();
   hooks.world_json = [source](const pipeline::PerceptionResult& r) { return WorldJson(r, source); };
   hooks.dump = [source](const pipeline::PerceptionResult& r, const worldmodel::PointCloud& stereo,
                         const std::string& dir) { WriteWorldOutputs(r, stereo, source, dir); };
-  // hooks.plan_goal stays unset until the HPN planner lands (see live_node.h).
+  hooks.plan_goal = [planning](drivers::ros1::LivePlanRequest& request) {
+    PlanLiveGoal(request, planning);
+  };
 
   const drivers::ros1::LiveNodeStats s = drivers::ros1::RunLiveNode(options, hooks);
   if (!options.quiet) {
     std::printf(
         "live: %zu stereo clouds received, %zu updates, %zu dropped while busy, %zu tf failures, "
         "%zu laser sweeps; latency cloud -> collision map: median %.1f ms, p90 %.1f ms "
-        "(from the cloud's stamp %.1f ms); Perception::Update median %.1f ms\n",
+        "(from the cloud's stamp %.1f ms); Perception::Update median %.1f ms; the rest: queue "
+        "%.1f, conversion %.1f, tf %.1f, map publishing %.1f ms (then markers and JSON %.1f ms)\n",
         s.stereo_received, s.updates, s.stereo_dropped, s.tf_failures, s.sweeps,
-        s.median_latency_ms, s.p90_latency_ms, s.median_age_ms, s.median_update_ms);
+        s.median_latency_ms, s.p90_latency_ms, s.median_age_ms, s.median_update_ms,
+        s.median_queue_ms, s.median_convert_ms, s.median_tf_ms, s.median_publish_ms,
+        s.median_after_ms);
   }
   if (p.Has("stats")) {
     JsonWriter j;
@@ -74,6 +103,11 @@ int RunLive(const std::vector<std::string>& args) {
     j.Value("p90_latency_ms", s.p90_latency_ms);
     j.Value("median_update_ms", s.median_update_ms);
     j.Value("median_age_ms", s.median_age_ms);
+    j.Value("median_queue_ms", s.median_queue_ms);
+    j.Value("median_convert_ms", s.median_convert_ms);
+    j.Value("median_tf_ms", s.median_tf_ms);
+    j.Value("median_publish_ms", s.median_publish_ms);
+    j.Value("median_after_ms", s.median_after_ms);
     j.EndObject();
     std::ofstream(p.Get("stats")) << j.str();
   }

@@ -16,8 +16,10 @@ int RunSimNode(const std::vector<std::string>& args) {
       "sim-node",
       "A ROS node: the simulated PR2 in a scene. Publishes /narrow_stereo_textured/points2,\n"
       "/tilt_scan (a sweep up or down each second), /joint_states, /tf and /tf_static; follows\n"
-      "trajectory_msgs/JointTrajectory on /r_arm_controller/command and\n"
-      "/head_traj_controller/command (the head moves the stereo viewpoint). ROS arguments work\n"
+      "trajectory_msgs/JointTrajectory on /r_arm_controller/command,\n"
+      "/head_traj_controller/command (the head moves the stereo viewpoint) and\n"
+      "/r_gripper_controller/command (r_gripper_joint, the opening in metres: closing on an\n"
+      "object holds it, opening sets it down; the clouds are re-simulated). ROS arguments work\n"
       "as usual (__name:=NAME, from:=to remappings).");
   p.AddOption("scene", "FILE", "scene file", DefaultScenePath());
   p.AddOption("stereo-rate", "HZ", "narrow-stereo clouds per second", "10");
@@ -44,9 +46,9 @@ int RunSimNode(const std::vector<std::string>& args) {
   if (!options.quiet) {
     std::printf(
         "sim-node: published %zu stereo clouds (%zu simulated), %zu scans, %zu sweeps; followed "
-        "%zu arm and %zu head commands\n",
+        "%zu arm, %zu head and %zu gripper commands\n",
         s.stereo_published, s.stereo_captures, s.scans_published, s.sweeps_published,
-        s.arm_commands, s.head_commands);
+        s.arm_commands, s.head_commands, s.gripper_commands);
   }
   return 0;
 }

@@ -137,6 +137,12 @@ int main(int argc, char** argv) {
       "latency cloud stamp -> collision map: median %.1f ms; Perception::Update median "
       "%.1f ms\n",
       Field(stats, "median_age_ms"), Field(stats, "median_update_ms"));
+  std::printf(
+      "the rest (medians): queue %.1f ms, PointCloud2 conversion %.1f ms, tf %.1f ms, collision "
+      "map publishing %.1f ms; after it, markers and world JSON %.1f ms\n",
+      Field(stats, "median_queue_ms"), Field(stats, "median_convert_ms"),
+      Field(stats, "median_tf_ms"), Field(stats, "median_publish_ms"),
+      Field(stats, "median_after_ms"));
   std::printf("keeps up on one core: %s\n", dropped == 0 && updates > 0 ? "yes" : "NO");
   fs::remove_all(dir);
   return 0;

@@ -6,7 +6,11 @@
 #include <cstddef>
 #include <functional>
 #include <string>
+#include <vector>
 
+#include <Eigen/Core>
+
+#include "drivers/robot.h"
 #include "pipeline/perception.h"
 #include "worldmodel/point_cloud.h"
 
@@ -23,6 +27,13 @@ struct LiveNodeOptions {
   std::string dump_dir = "out/live";  ///< where ~dump_collision_map writes
   double tf_wait_s = 0.3;             ///< how long a cloud waits for its transform
   std::size_t max_updates = 0;        ///< stop after this many updates (0: until shutdown)
+  /// Send the planned primitives to the controllers (LiveRobot::executes); otherwise they are
+  /// only published on /pickplace/planned_trajectory.
+  bool execute = false;
+  /// How long a controller command may take beyond its planned duration before it counts as
+  /// not reached (seconds), and how long sensing waits for a fresh sweep or stereo cloud.
+  double command_timeout_s = 10.0;
+  double sensor_timeout_s = 20.0;
   pipeline::PerceptionParams perception;
   bool quiet = false;
 };
@@ -40,6 +51,48 @@ struct LiveNodeStats {
   /// deserialisation; on one host both ends share the clock.
   double median_age_ms = 0.0;
   double median_update_ms = 0.0;  ///< Perception::Update alone
+  /// The rest of the latency, by stage (medians): waiting for the processing loop, PointCloud2
+  /// to PointCloud, the tf lookup (with its wait for the transform), the collision map's
+  /// conversion and publishing; and, after the map, the markers and the world JSON.
+  double median_queue_ms = 0.0;
+  double median_convert_ms = 0.0;
+  double median_tf_ms = 0.0;
+  double median_publish_ms = 0.0;
+  double median_after_ms = 0.0;
+};
+
+/// The robot as the planning hook reaches it over ROS (a drivers::Robot). Sensing (Scan, Sense)
+/// returns the node's newest narrow-stereo cloud and laser sweep (in base_link through tf) that
+/// arrived after the last command the robot finished, waiting for them when needed: the closed
+/// loop through the sensor topics. With LiveNodeOptions::execute, LookAt and RunArm send
+/// trajectory_msgs/JointTrajectory commands (the head on /head_traj_controller/command, arm paths
+/// on /r_arm_controller/command, r_* joints, timed at half the joints' velocity limits; the
+/// gripper on /r_gripper_controller/command, joint r_gripper_joint, the opening in metres) and
+/// wait until /joint_states reaches each command's end before the next one; without it they
+/// throw std::logic_error (use the Preview calls). Every wait throws std::runtime_error when ROS
+/// shuts down or a timeout passes. No contacts are reported (a real robot does not know them).
+class LiveRobot : public drivers::Robot {
+ public:
+  /// Whether LookAt and RunArm move the robot (LiveNodeOptions::execute).
+  virtual bool executes() const = 0;
+  /// Publishes on /pickplace/planned_trajectory the commands RunArm(steps) would send, one
+  /// JointTrajectory per step, without sending them to the controllers.
+  virtual void PreviewArm(const std::vector<drivers::ArmStep>& steps) = 0;
+  /// Publishes on /pickplace/planned_trajectory the head command LookAt(p_base) would send.
+  virtual void PreviewLookAt(const Eigen::Vector3d& p_base) = 0;
+
+ protected:
+  LiveRobot() = default;
+};
+
+/// What the planning hook gets for one goal; it runs on the node's planning thread.
+struct LivePlanRequest {
+  std::string goal;  ///< as received on /pickplace/goal
+  LiveRobot& robot;
+  /// Publishes a plan tree (Graphviz dot) on /pickplace/plan_tree (latched).
+  std::function<void(const std::string& dot)> publish_tree;
+  /// Publishes a status line on /pickplace/plan_status (latched).
+  std::function<void(const std::string& status)> publish_status;
 };
 
 /// What apps/ wires into the node (drivers/ros cannot depend on apps/).
@@ -51,12 +104,12 @@ struct LiveNodeHooks {
   std::function<void(const pipeline::PerceptionResult&, const worldmodel::PointCloud& stereo,
                      const std::string& dir)>
       dump;
-  /// PLANNING HOOK (not wired yet: the HPN planner is a later issue). Called for every goal on
-  /// /pickplace/goal (std_msgs/String) with the latest world; returns the plan tree text that is
-  /// published on /pickplace/plan. Unset: the node answers on /pickplace/plan_status that
-  /// planning is not available, and plans nothing.
-  std::function<std::string(const std::string& goal, const pipeline::PerceptionResult& world)>
-      plan_goal;
+  /// Planning on request (apps::PlanLiveGoal): called on the node's planning thread for a goal
+  /// on /pickplace/goal (std_msgs/String), one goal at a time (a goal that arrives while one is
+  /// planned or executed is refused with a "busy" status); publishes its plan tree and status
+  /// lines through the request. An exception it throws is published as "planning failed: ...".
+  /// Unset: the node answers on /pickplace/plan_status that planning is not available.
+  std::function<void(LivePlanRequest& request)> plan_goal;
 };
 
 /// Runs the live node until ROS shuts down (SIGINT, rosnode kill) or max_updates updates:
@@ -64,7 +117,9 @@ struct LiveNodeHooks {
 /// assembled cloud), joint states and tf; for every stereo cloud (the newest, when the node is
 /// busy) runs Perception::Update with the latest sweep and publishes /pickplace/collision_map
 /// (PointCloud2: x, y, z, layer), /pickplace/objects (MarkerArray) and /pickplace/world
-/// (std_msgs/String, latched); offers ~dump_collision_map and ~reset (std_srvs/Trigger).
+/// (std_msgs/String, latched); offers ~dump_collision_map and ~reset (std_srvs/Trigger); plans
+/// goals from /pickplace/goal off the callback threads (LiveNodeHooks::plan_goal), publishing
+/// /pickplace/plan_tree, /pickplace/plan_status and /pickplace/planned_trajectory.
 /// Returns the stats. Throws std::runtime_error when the master cannot be reached.
 LiveNodeStats RunLiveNode(const LiveNodeOptions& options, const LiveNodeHooks& hooks);
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <future>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -22,7 +23,10 @@
 #include "drivers/ros/ros_init.h"
 #include "drivers/ros/sim_scans.h"
 #include "drivers/sim/simulated_pr2.h"
+#include "worldmodel/overlap.h"
+#include "worldmodel/robot/pr2_arm.h"
 #include "worldmodel/robot/pr2_model.h"
+#include "worldmodel/shape.h"
 
 namespace pickplace::drivers::ros1 {
 namespace {
@@ -40,6 +44,20 @@ std::optional<std::pair<double, double>> LimitsOf(const std::string& joint) {
   }
   return std::nullopt;
 }
+
+constexpr char kGripperJoint[] = "r_gripper_joint";
+
+// What a capture simulates: the stereo frame and, when the scene changed, the laser sweep.
+struct Capture {
+  worldmodel::PointCloud stereo;
+  std::optional<worldmodel::PointCloud> sweep;
+};
+
+// A gripper command: the opening to reach (metres) and when.
+struct GripperCommand {
+  double target_m = 0.0;
+  double end_s = 0.0;
+};
 
 // A trajectory being followed: joint positions at the command's start, then its points.
 struct ActiveTrajectory {
@@ -73,6 +91,7 @@ class SimNode {
     joints_pub_ = nh_.advertise<sensor_msgs::JointState>(options_.topics.joint_states, 50);
     arm_sub_ = nh_.subscribe("/r_arm_controller/command", 5, &SimNode::OnArm, this);
     head_sub_ = nh_.subscribe("/head_traj_controller/command", 5, &SimNode::OnHead, this);
+    gripper_sub_ = nh_.subscribe("/r_gripper_controller/command", 5, &SimNode::OnGripper, this);
     static_tf_.sendTransform(Pr2StaticTransforms(::ros::Time::now()));
     StartCapture();
   }
@@ -81,7 +100,6 @@ class SimNode {
     ::ros::Rate rate(1.0 / scan_period_s_);
     const double t_begin = ::ros::Time::now().toSec();
     double next_stereo_s = t_begin;
-    const std::size_t n = lines_.size();
     std::size_t tick = 0;
     ::ros::Time mid_a, mid_b;
     while (::ros::ok()) {
@@ -89,13 +107,20 @@ class SimNode {
       const ::ros::Time now = ::ros::Time::now();
       if (options_.duration_s > 0 && now.toSec() - t_begin >= options_.duration_s) break;
       const bool head_moving = FollowTrajectories(now.toSec());
+      FollowGripper(now.toSec());
+      CheckCapture(head_moving);
+      if (restart_sweep_) {  // a new sweep of the changed scene starts from the top
+        restart_sweep_ = false;
+        tick = 0;
+      }
       // Up and down: scans 0..n-1, then n-1..0.
+      const std::size_t n = lines_.size();
       const std::size_t i = tick % (2 * n);
       const std::size_t s = i < n ? i : 2 * n - 1 - i;
       joints_ = WithJoint(std::move(joints_), kLaserTiltJoint, lines_[s].tilt);
       joints_pub_.publish(ToJointStateMsg(joints_, now));
       tf_.sendTransform(Pr2DynamicTransforms(joints_, now));
-      if (scan_pub_) {
+      if (scan_pub_ && !capturing_sweep_) {  // no scans of a scene that is no longer there
         sensor_msgs::LaserScan scan = lines_[s].scan;
         scan.header.stamp = now;
         scan_pub_.publish(scan);
@@ -103,7 +128,7 @@ class SimNode {
       }
       if (s == (n - 1) / 2) mid_a = now;
       if (s == n / 2) mid_b = now;
-      if ((i == n - 1 || i == 2 * n - 1) && laser_cloud_pub_) {
+      if ((i == n - 1 || i == 2 * n - 1) && laser_cloud_pub_ && !capturing_sweep_) {
         worldmodel::PointCloud c = sweep_;
         c.frame_id = kLaserFrame;
         c.stamp_s = 0.5 * (mid_a.toSec() + mid_b.toSec());
@@ -112,7 +137,6 @@ class SimNode {
       } else if (i == n - 1 || i == 2 * n - 1) {
         ++stats_.sweeps_published;
       }
-      CheckCapture(head_moving);
       if (now.toSec() >= next_stereo_s) {
         next_stereo_s += 1.0 / options_.stereo_rate_hz;
         if (next_stereo_s < now.toSec())
@@ -139,6 +163,121 @@ class SimNode {
   void OnHead(const trajectory_msgs::JointTrajectoryConstPtr& msg) {
     ++stats_.head_commands;
     Accept(*msg, &head_);
+  }
+
+  void OnGripper(const trajectory_msgs::JointTrajectoryConstPtr& msg) {
+    ++stats_.gripper_commands;
+    const auto it = std::find(msg->joint_names.begin(), msg->joint_names.end(), kGripperJoint);
+    if (it == msg->joint_names.end() || msg->points.empty() ||
+        msg->points.back().positions.size() != msg->joint_names.size()) {
+      ROS_WARN("gripper command without a %s position ignored", kGripperJoint);
+      return;
+    }
+    const double start =
+        msg->header.stamp.isZero() ? ::ros::Time::now().toSec() : msg->header.stamp.toSec();
+    gripper_ = GripperCommand{
+        msg->points.back().positions[static_cast<std::size_t>(it - msg->joint_names.begin())],
+        start + msg->points.back().time_from_start.toSec()};
+  }
+
+  Eigen::Isometry3d WorldToolPose() const {
+    worldmodel::ArmJoints q{};
+    const auto& arm = worldmodel::Pr2RightArmJoints();
+    for (int j = 0; j < 7; ++j)
+      q[j] = joints_.Find(arm[j].name).value_or(scene_.robot.right_arm[j]);
+    return worldmodel::BaseLinkPose(scene_.robot) *
+           worldmodel::RightArmToolPose(scene_.robot.torso_m, q);
+  }
+
+  // The held object follows the tool.
+  void MoveHeld() {
+    if (!held_) return;
+    for (auto& o : scene_.objects) {
+      if (o.id == *held_) o.shape = worldmodel::WithPose(o.shape, WorldToolPose() * X_tool_held_);
+    }
+  }
+
+  // Closing: the movable object between the pads nearest the tool is held (centred between
+  // them, the opening its width), as drivers::sim::SimulatedRobot grasps; none: fully closed.
+  void Grasp(double target_m) {
+    double& opening = scene_.robot.right_gripper_m;
+    if (held_) return;
+    const Eigen::Isometry3d X_tool_world = WorldToolPose().inverse();
+    Eigen::Isometry3d X_tool_pads = Eigen::Isometry3d::Identity();
+    X_tool_pads.translation() = Eigen::Vector3d(0.005, 0, 0);
+    const worldmodel::OrientedBox pads(X_tool_pads, Eigen::Vector3d(0.025, 0.5 * opening, 0.012));
+    const worldmodel::SceneObject* best = nullptr;
+    double best_d = 1e9;
+    for (const auto& o : scene_.objects) {
+      if (!o.movable) continue;
+      const worldmodel::Shape in_tool = worldmodel::TransformShape(o.shape, X_tool_world);
+      if (!worldmodel::Overlaps(worldmodel::Shape(pads), in_tool)) continue;
+      const double d = worldmodel::PoseOf(in_tool).translation().norm();
+      if (d < best_d) {
+        best_d = d;
+        best = &o;
+      }
+    }
+    if (best != nullptr) {
+      const worldmodel::Shape in_tool = worldmodel::TransformShape(best->shape, X_tool_world);
+      const double y_max = worldmodel::Support(in_tool, Eigen::Vector3d::UnitY()).y();
+      const double y_min = worldmodel::Support(in_tool, -Eigen::Vector3d::UnitY()).y();
+      if (y_max - y_min <= opening + 1e-6 && y_max - y_min > target_m) {
+        X_tool_held_ = worldmodel::PoseOf(in_tool);
+        X_tool_held_.translation().y() -= 0.5 * (y_max + y_min);
+        held_ = best->id;
+        opening = y_max - y_min;
+        MoveHeld();
+        if (!options_.quiet) ROS_INFO("sim-node: grasped %s", held_->c_str());
+        return;
+      }
+    }
+    opening = std::max(0.0, target_m);
+  }
+
+  // Opening: the held object settles upright (its yaw kept) on the highest support under it.
+  void Release(double target_m) {
+    scene_.robot.right_gripper_m = std::clamp(target_m, 0.0, worldmodel::kGripperMaxOpening);
+    if (!held_) return;
+    const std::string id = *held_;
+    held_.reset();
+    for (auto& o : scene_.objects) {
+      if (o.id != id) continue;
+      const Eigen::Isometry3d X = worldmodel::PoseOf(o.shape);
+      Eigen::Isometry3d upright = Eigen::Isometry3d::Identity();
+      upright.linear() = Eigen::AngleAxisd(std::atan2(X.linear()(1, 0), X.linear()(0, 0)),
+                                           Eigen::Vector3d::UnitZ())
+                             .toRotationMatrix();
+      upright.translation() = X.translation();
+      worldmodel::Shape shape = worldmodel::WithPose(o.shape, upright);
+      const double bottom = worldmodel::Support(shape, -Eigen::Vector3d::UnitZ()).z();
+      double support_top = 0.0;
+      for (const auto& solid : worldmodel::SceneSolids(scene_)) {
+        if (solid.id == id) continue;
+        const double top = worldmodel::Support(solid.shape, Eigen::Vector3d::UnitZ()).z();
+        if (top > bottom + 0.005 || top <= support_top) continue;
+        const Eigen::Vector3d probe(upright.translation().x(), upright.translation().y(),
+                                    top - 1e-4);
+        if (worldmodel::Contains(solid.shape, probe)) support_top = top;
+      }
+      upright.translation().z() += support_top - bottom;
+      o.shape = worldmodel::WithPose(o.shape, upright);
+    }
+    if (!options_.quiet) ROS_INFO("sim-node: released %s", id.c_str());
+  }
+
+  void FollowGripper(double now_s) {
+    if (!gripper_ || now_s < gripper_->end_s) return;
+    const double target = gripper_->target_m;
+    gripper_.reset();
+    const double before = scene_.robot.right_gripper_m;
+    if (target < before - 1e-6) {
+      Grasp(target);
+    } else {
+      Release(target);
+    }
+    joints_ = WithJoint(std::move(joints_), kGripperJoint, scene_.robot.right_gripper_m);
+    scene_changed_ = true;
   }
 
   void Accept(const trajectory_msgs::JointTrajectory& msg, std::optional<ActiveTrajectory>* slot) {
@@ -188,37 +327,69 @@ class SimNode {
         joints_ = WithJoint(std::move(joints_), t.joints[j], value);
       }
       if (slot == &head_) head_moving = !done;
+      if (done && slot == &arm_ && held_) {
+        MoveHeld();
+        scene_changed_ = true;
+      }
       if (done) slot->reset();
     }
     return head_moving;
   }
 
-  // Starts simulating a stereo frame from the current head pose in the background.
-  void StartCapture() {
+  // Starts simulating a stereo frame from the current head pose in the background, and the
+  // laser sweep too when the scene changed (an object grasped, moved or released). The held
+  // object's points are cut from both, as the PR2's robot self filter does.
+  void StartCapture(bool sweep = false) {
     scene_.robot.head_pan = joints_.Find("head_pan_joint").value_or(scene_.robot.head_pan);
     scene_.robot.head_tilt = joints_.Find("head_tilt_joint").value_or(scene_.robot.head_tilt);
     captured_pan_ = scene_.robot.head_pan;
     captured_tilt_ = scene_.robot.head_tilt;
     const std::uint64_t seed = options_.seed + 7919 * ++stats_.stereo_captures;
     worldmodel::Scene scene = scene_;
-    capture_ = std::async(std::launch::async, [scene, seed] {
+    const std::optional<std::string> held = held_;
+    capturing_sweep_ = sweep;
+    capture_ = std::async(std::launch::async, [scene, seed, held, sweep] {
       sim::SimulatedPr2 robot(scene, sim::SensorSimParams{}, seed);
-      return robot.CaptureStereo().cloud;
+      int held_solid = -1;
+      for (std::size_t i = 0; held && i < robot.raycaster().solids().size(); ++i) {
+        if (robot.raycaster().solids()[i].id == *held) held_solid = static_cast<int>(i);
+      }
+      const auto filtered = [held_solid](sim::SimulatedCloud c) {
+        const float nan = std::numeric_limits<float>::quiet_NaN();
+        for (std::size_t i = 0; held_solid >= 0 && i < c.cloud.size(); ++i) {
+          if (c.truth_solid[i] == held_solid) c.cloud.points[i] = Eigen::Vector3f(nan, nan, nan);
+        }
+        return std::move(c.cloud);
+      };
+      Capture out;
+      if (sweep) out.sweep = filtered(robot.CaptureLaserSweep());
+      out.stereo = filtered(robot.CaptureStereo());
+      return out;
     });
   }
 
-  // Collects a finished capture; starts a new one when the head has settled somewhere else.
+  // Collects a finished capture; starts a new one when the head has settled somewhere else or
+  // the scene changed.
   void CheckCapture(bool head_moving) {
     if (capture_.valid()) {
       if (capture_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
-      stereo_ = capture_.get();
+      Capture c = capture_.get();
+      stereo_ = std::move(c.stereo);
+      if (c.sweep) {
+        sweep_ = std::move(*c.sweep);
+        lines_ = SweepToScanLines(sweep_, scene_.robot.torso_m, robot_->params().laser, 1.0);
+        restart_sweep_ = true;
+      }
+      capturing_sweep_ = false;
     }
     if (head_moving) return;
     const double pan = joints_.Find("head_pan_joint").value_or(captured_pan_);
     const double tilt = joints_.Find("head_tilt_joint").value_or(captured_tilt_);
-    if (std::abs(pan - captured_pan_) > 1e-6 || std::abs(tilt - captured_tilt_) > 1e-6) {
+    if (scene_changed_ || std::abs(pan - captured_pan_) > 1e-6 ||
+        std::abs(tilt - captured_tilt_) > 1e-6) {
       stereo_.reset();
-      StartCapture();
+      StartCapture(scene_changed_);
+      scene_changed_ = false;
     }
   }
 
@@ -231,11 +402,17 @@ class SimNode {
   std::vector<ScanLine> lines_;
   double scan_period_s_ = 0.01;
   std::optional<worldmodel::PointCloud> stereo_;
-  std::future<worldmodel::PointCloud> capture_;
+  std::future<Capture> capture_;
+  bool capturing_sweep_ = false;
+  bool restart_sweep_ = false;
+  bool scene_changed_ = false;
+  std::optional<GripperCommand> gripper_;
+  std::optional<std::string> held_;  // the true id of the object in the gripper
+  Eigen::Isometry3d X_tool_held_ = Eigen::Isometry3d::Identity();
   double captured_pan_ = 0.0, captured_tilt_ = 0.0;
   std::optional<ActiveTrajectory> arm_, head_;
   ::ros::Publisher stereo_pub_, scan_pub_, laser_cloud_pub_, joints_pub_;
-  ::ros::Subscriber arm_sub_, head_sub_;
+  ::ros::Subscriber arm_sub_, head_sub_, gripper_sub_;
   tf2_ros::TransformBroadcaster tf_;
   tf2_ros::StaticTransformBroadcaster static_tf_;
   SimNodeStats stats_;

@@ -30,6 +30,7 @@ struct SimNodeStats {
   std::size_t sweeps_published = 0;
   std::size_t arm_commands = 0;
   std::size_t head_commands = 0;
+  std::size_t gripper_commands = 0;
   std::size_t stereo_captures = 0;  ///< stereo frames simulated (one per head pose)
 };
 
@@ -39,7 +40,13 @@ struct SimNodeStats {
 /// current head pose (re-simulated when the head has moved; none while it moves); follows
 /// trajectory_msgs/JointTrajectory on /r_arm_controller/command (r_* arm joints) and
 /// /head_traj_controller/command (head_pan_joint, head_tilt_joint), interpolating between the
-/// points' time_from_start and clamping to the joint limits. Throws std::runtime_error when the
+/// points' time_from_start and clamping to the joint limits; and r_gripper_joint (the opening,
+/// metres) on /r_gripper_controller/command (a JointTrajectory: its last point is reached at its
+/// time_from_start; the PR2's own gripper controller takes pr2_controllers_msgs, which Debian does
+/// not ship): closing on a movable object between the pads holds it (the opening its width), it
+/// moves with the tool and is cut from the clouds, opening releases it upright onto the support
+/// below; every such change re-simulates the laser sweep (no scans meanwhile; the next sweep
+/// starts from the top) and the stereo frame. Throws std::runtime_error when the
 /// master cannot be reached, std::invalid_argument for a scene the simulator cannot build.
 SimNodeStats RunSimNode(const worldmodel::Scene& scene, const SimNodeOptions& options);
 

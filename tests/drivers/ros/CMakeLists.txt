@@ -16,13 +16,19 @@ if(PICKPLACE_ROSBAG)
   target_compile_definitions(drivers_ros_test PRIVATE PICKPLACE_ROSBAG="${PICKPLACE_ROSBAG}")
 endif()
 
-# The live loop end to end (roscore, sim-node, live); runs the pickplace binary.
+# The live loop end to end (roscore, sim-node, live; planning on request, preview and --execute;
+# the shipped RViz config's topics); runs the pickplace binary. One roscore per process
+# (ros_test_main.cc); ctest runs each test in a process of its own.
 if(PICKPLACE_ROSCORE)
-  add_executable(drivers_ros_live_test live_node_test.cc)
-  target_link_libraries(drivers_ros_live_test PRIVATE pickplace::ros GTest::gtest GTest::gtest_main)
+  find_package(yaml-cpp REQUIRED)
+  add_executable(drivers_ros_live_test live_node_test.cc live_planning_test.cc ros_test_main.cc)
+  target_link_libraries(drivers_ros_live_test PRIVATE pickplace::ros GTest::gtest yaml-cpp)
   target_compile_definitions(drivers_ros_live_test PRIVATE
-    PICKPLACE_BIN="$<TARGET_FILE:pickplace>" PICKPLACE_ROSCORE="${PICKPLACE_ROSCORE}")
+    PICKPLACE_BIN="$<TARGET_FILE:pickplace>" PICKPLACE_ROSCORE="${PICKPLACE_ROSCORE}"
+    PICKPLACE_SCENE="${PROJECT_SOURCE_DIR}/datasets/scenes/swap.yaml"
+    PICKPLACE_RVIZ="${PROJECT_SOURCE_DIR}/drivers/ros/rviz/pickplace.rviz")
   pickplace_warnings(drivers_ros_live_test)
   add_dependencies(drivers_ros_live_test pickplace)
-  gtest_discover_tests(drivers_ros_live_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  gtest_discover_tests(drivers_ros_live_test DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
 endif()

@@ -1,13 +1,7 @@
-// The live loop end to end: roscore on a free loopback port, `pickplace sim-node` and
-// `pickplace live` as a user starts them (with ROS remapping and private parameters), this test as
-// a third ROS node checking what they publish, then SIGINT and no process left behind.
-#include <arpa/inet.h>
-#include <fcntl.h>
-#include <netinet/in.h>
-#include <signal.h>
-#include <sys/socket.h>
-#include <sys/wait.h>
-#include <unistd.h>
+// The live loop end to end: roscore on a free loopback port (ros_test_main.cc), `pickplace
+// sim-node` and `pickplace live` as a user starts them (with ROS remapping and private
+// parameters), this test as a third ROS node checking what they publish, then SIGINT and no
+// process left behind.
 
 #include <atomic>
 #include <chrono>
@@ -32,97 +26,17 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include "drivers/pcd/pcd_io.h"
+#include "tests/drivers/ros/ros_test_util.h"
 
 namespace pickplace::drivers::ros1 {
 namespace {
 
 namespace fs = std::filesystem;
-using std::chrono::steady_clock;
-
-int FreeLoopbackPort() {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  a.sin_port = 0;
-  if (bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) return -1;
-  socklen_t len = sizeof a;
-  getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
-  close(fd);
-  return ntohs(a.sin_port);
-}
-
-// A child in its own process group (roscore starts rosmaster and rosout under it).
-pid_t Spawn(const std::vector<std::string>& argv, const fs::path& log) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    setpgid(0, 0);
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    dup2(fd, 1);
-    dup2(fd, 2);
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execvp(args[0], args.data());
-    _exit(127);
-  }
-  setpgid(pid, pid);
-  return pid;
-}
-
-// Exit status after SIGINT, or -1 when it did not exit within the timeout (then it is killed).
-int InterruptAndWait(pid_t pid, double timeout_s) {
-  kill(pid, SIGINT);
-  const auto deadline = steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (steady_clock::now() < deadline) {
-    int status = 0;
-    if (waitpid(pid, &status, WNOHANG) == pid) {
-      return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  kill(-pid, SIGKILL);
-  waitpid(pid, nullptr, 0);
-  return -1;
-}
-
-bool GroupGone(pid_t pgid) { return kill(-pgid, 0) != 0 && errno == ESRCH; }
-
-std::string ReadFile(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-template <class Pred>
-bool WaitFor(Pred pred, double timeout_s) {
-  const auto deadline = steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (steady_clock::now() < deadline) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return pred();
-}
+using namespace testing;  // NOLINT: the test helpers
 
 TEST(LiveNode, FollowsTheSimulatorAndShutsDownCleanly) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("pickplace_live_test_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir / "ros");
-  const int port = FreeLoopbackPort();
-  ASSERT_GT(port, 0);
-  const std::string master = "http://127.0.0.1:" + std::to_string(port);
-  setenv("ROS_MASTER_URI", master.c_str(), 1);
-  setenv("ROS_IP", "127.0.0.1", 1);
-  setenv("ROS_HOSTNAME", "127.0.0.1", 1);
-  setenv("ROS_HOME", (dir / "ros").c_str(), 1);
-  setenv("ROS_LOG_DIR", (dir / "ros" / "log").c_str(), 1);
-
-  const pid_t core = Spawn({PICKPLACE_ROSCORE, "-p", std::to_string(port)}, dir / "roscore.log");
-  int argc = 1;
-  char name[] = "pickplace_live_test";
-  char* argv[] = {name, nullptr};
-  ros::init(argc, argv, "pickplace_live_test", ros::init_options::NoSigintHandler);
-  ASSERT_TRUE(WaitFor([] { return ros::master::check(); }, 30.0)) << ReadFile(dir / "roscore.log");
+  const fs::path dir = RosTestDir() / "live_node";
+  fs::create_directories(dir);
 
   // Both nodes take the stereo cloud from a remapped topic; live has its own name and dump folder.
   const std::string remap = "/narrow_stereo_textured/points2:=/test/points";
@@ -165,8 +79,6 @@ TEST(LiveNode, FollowsTheSimulatorAndShutsDownCleanly) {
                                                     std::lock_guard<std::mutex> l(m);
                                                     joints = *msg;
                                                   });
-  ros::AsyncSpinner spinner(1);
-  spinner.start();
   const auto count = [&](const auto& v) {
     std::lock_guard<std::mutex> l(m);
     return v.size();
@@ -248,15 +160,16 @@ TEST(LiveNode, FollowsTheSimulatorAndShutsDownCleanly) {
   ASSERT_TRUE(ros::service::call("/test_live/reset", reset));
   EXPECT_TRUE(reset.response.success);
 
-  // Planning is not wired yet: a goal gets a status saying so, not a fake plan.
+  // A goal naming a region the scene does not have is a bad goal (live_planning_test plans
+  // good ones); the node keeps running.
   auto goal_pub = nh.advertise<std_msgs::String>("/pickplace/goal", 1, true);
   std_msgs::String goal;
   goal.data = "In(thing0, goal)";
   goal_pub.publish(goal);
-  ASSERT_TRUE(WaitFor([&] { return count(statuses) >= 1; }, 20.0));
+  ASSERT_TRUE(WaitFor([&] { return count(statuses) >= 1; }, 60.0));
   {
     std::lock_guard<std::mutex> l(m);
-    EXPECT_NE(statuses.back().find("planning not available"), std::string::npos);
+    EXPECT_EQ(statuses.back().rfind("bad goal: ", 0), 0u) << statuses.back();
   }
 
   // Controller commands: the arm follows (clamped to its limits), the head moves.
@@ -293,12 +206,9 @@ TEST(LiveNode, FollowsTheSimulatorAndShutsDownCleanly) {
   const std::size_t before = count(maps);
   EXPECT_TRUE(WaitFor([&] { return count(maps) > before; }, 60.0));
 
-  spinner.stop();
-  ros::shutdown();
   EXPECT_EQ(InterruptAndWait(live, 20.0), 0) << ReadFile(dir / "live.log");
   EXPECT_EQ(InterruptAndWait(sim, 20.0), 0) << ReadFile(dir / "sim.log");
-  EXPECT_EQ(InterruptAndWait(core, 20.0), 0) << ReadFile(dir / "roscore.log");
-  EXPECT_TRUE(WaitFor([&] { return GroupGone(live) && GroupGone(sim) && GroupGone(core); }, 10.0))
+  EXPECT_TRUE(WaitFor([&] { return GroupGone(live) && GroupGone(sim); }, 10.0))
       << "processes left behind";
   const std::string stats = ReadFile(dir / "stats.json");
   std::smatch u;

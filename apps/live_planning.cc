@@ -1,0 +1,127 @@
+#include "apps/live_planning.h"
+
+#include <stdexcept>
+
+#include "apps/robot_executor.h"
+#include "planning/hpn/hpn.h"
+#include "planning/hpn/plan_tree.h"
+#include "planning/pickplace/domain.h"
+#include "planning/pickplace/goal_parser.h"
+#include "worldmodel/robot/pr2_model.h"
+
+namespace pickplace::apps {
+namespace {
+
+namespace hpn = planning::hpn;
+namespace pm = planning::motion;
+namespace pp = planning::pickplace;
+
+// Without --execute: sensing primitives run, the first primitive that would move the robot is
+// published instead of sent, and every primitive after it fails (so HPN stops: no replans).
+class PreviewExecutor : public hpn::Executor {
+ public:
+  PreviewExecutor(RobotExecutor& inner, drivers::ros1::LiveRobot& robot)
+      : inner_(inner), robot_(robot) {}
+
+  const hpn::World& CurrentWorld() const override { return inner_.CurrentWorld(); }
+
+  hpn::ExecutionResult Execute(const hpn::Primitive& primitive) override {
+    if (!previewed_.empty()) return {false, "not executed: planning stopped at " + previewed_};
+    if (primitive.name == pp::kScanPrimitive) return inner_.Execute(primitive);
+    const std::string id = primitive.args.empty() ? "" : primitive.args[0];
+    if (primitive.name == pp::kLookPrimitive) {
+      const worldmodel::ObjectModel* object = nullptr;
+      for (const auto& o : inner_.world().model().objects) {
+        if (o.id == id) object = &o;
+      }
+      if (object == nullptr) return {false, "no object '" + id + "' to look at"};
+      robot_.PreviewLookAt(object->box.center());
+    } else if (primitive.name == pp::kPickPrimitive || primitive.name == pp::kPlacePrimitive) {
+      const bool pick = primitive.name == pp::kPickPrimitive;
+      const auto& motion = primitive.bindings.Get<pm::ArmMotion>(pick ? pp::kPickMotionSuggestor
+                                                                      : pp::kPlaceMotionSuggestor);
+      const bool open_first =
+          inner_.runner().arm().gripper_opening_m < worldmodel::kGripperMaxOpening - 1e-3;
+      robot_.PreviewArm(ArmStepsOf(motion, open_first));
+    } else {
+      throw std::invalid_argument("live planning: unknown primitive '" + primitive.name + "'");
+    }
+    previewed_ = primitive.Describe();
+    return {false, "not executed (no --execute): published on /pickplace/planned_trajectory"};
+  }
+
+  const std::string& previewed() const { return previewed_; }
+
+ private:
+  RobotExecutor& inner_;
+  drivers::ros1::LiveRobot& robot_;
+  std::string previewed_;
+};
+
+}  // namespace
+
+void PlanLiveGoal(drivers::ros1::LivePlanRequest& request, const LivePlanningOptions& options) {
+  const std::string quoted = "'" + request.goal + "'";
+  std::vector<hpn::Fluent> fluents;
+  try {
+    fluents = pp::ParseGoalFluents(request.goal);
+  } catch (const std::invalid_argument& e) {
+    request.publish_status(std::string("bad goal: ") + e.what());
+    return;
+  }
+  const hpn::Goal goal(fluents);
+  const bool execute = request.robot.executes();
+  RobotExecutor executor(request.robot, options.regions_base, options.runner, options.motion);
+  executor.Start();
+  try {
+    pp::ValidateGoal(goal, executor.world());
+  } catch (const std::invalid_argument& e) {
+    request.publish_status(std::string("bad goal: ") + e.what());
+    return;
+  }
+  request.publish_status("planning " + quoted + (execute ? " (executing)" : " (preview)"));
+
+  pp::DomainParams domain_params;
+  domain_params.placement_order = pp::PlacementOrder(fluents, pp::GoalOrder::kAsWritten);
+  const hpn::Domain domain = pp::MakePickPlaceDomain(domain_params);
+  hpn::HpnParams hpn_params;
+  hpn_params.max_replans = execute ? options.max_replans : 0;
+  hpn::Hpn planner(domain, hpn_params);
+  if (execute) {
+    planner.SetProgressCallback([&](const hpn::ProgressEvent& e) {
+      if (e.kind == hpn::ProgressKind::kExecuting) request.publish_status("executing " + e.step);
+      if (e.kind == hpn::ProgressKind::kReplanning) {
+        request.publish_status("replanning: " + e.detail);
+      }
+    });
+  }
+  PreviewExecutor preview(executor, request.robot);
+  const hpn::HpnResult result =
+      planner.Run(goal, execute ? static_cast<hpn::Executor&>(executor) : preview);
+  request.publish_tree(hpn::PlanTreeToDot(result.tree));
+
+  const std::string why = std::string(hpn::HpnStatusName(result.status)) +
+                          (result.reason.empty() ? "" : ": " + result.reason);
+  if (execute) {
+    executor.Rescan();  // the world after the last primitive, from fresh clouds
+    const bool holds = goal.Holds(executor.world());
+    const std::string n = std::to_string(result.executed.size()) + " primitives";
+    if (result.success && holds) {
+      request.publish_status("done: " + quoted + " holds in the perceived world (" + n + ")");
+    } else {
+      request.publish_status("failed: " + quoted + (result.success ? "" : ": " + why) + "; " +
+                             (holds ? "it holds" : "it does not hold") +
+                             " in the perceived world (" + n + ")");
+    }
+  } else if (!preview.previewed().empty()) {
+    request.publish_status("planned: " + quoted + ": next primitive " + preview.previewed() +
+                           " published on /pickplace/planned_trajectory, not executed (no "
+                           "--execute)");
+  } else if (result.success) {
+    request.publish_status("planned: " + quoted + " holds already (nothing to execute)");
+  } else {
+    request.publish_status("no plan: " + quoted + ": " + why);
+  }
+}
+
+}  // namespace pickplace::apps
