@@ -104,16 +104,20 @@ worldmodel::WorldModel PrimitiveRunner::Perceive(const pipeline::SensorFrame& fr
     laser_origin_base_ = frame.laser->X_base_sensor.translation();
   }
   // Stable ids: each perceived object takes the id of the known object (seen before, remembered,
-  // or believed where a place set it down) of its kind nearest it, within the match distance,
-  // nearest pairs first. Perception's own ids are not relied on: it reuses the id of an object
-  // that left its view for whatever it sees next.
+  // or believed where a place set it down) nearest it, within the match distance, nearest pairs
+  // first; one of the other kind (a can seen at the edge of the view, or half hidden, can look
+  // like a box) counts kind_mismatch_m farther. Perception's own ids are not relied on: it reuses
+  // the id of an object that left its view for whatever it sees next.
   const std::vector<worldmodel::ObjectModel>& known = objects_;
   std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
   for (std::size_t i = 0; i < r.world.objects.size(); ++i) {
     for (std::size_t k = 0; k < known.size(); ++k) {
-      if (r.world.objects[i].cylinder.has_value() != known[k].cylinder.has_value()) continue;
+      const bool same_kind =
+          r.world.objects[i].cylinder.has_value() == known[k].cylinder.has_value();
       const double d = (r.world.objects[i].box.center() - known[k].box.center()).norm();
-      if (d <= params_.placed_match_distance_m) pairs.emplace_back(d, i, k);
+      if (d <= params_.placed_match_distance_m) {
+        pairs.emplace_back(d + (same_kind ? 0.0 : params_.kind_mismatch_m), i, k);
+      }
     }
   }
   std::sort(pairs.begin(), pairs.end());

@@ -32,9 +32,11 @@ struct PrimitiveRecord {
 /// Parameters of the runner; printed in reports.
 struct PrimitiveRunnerParams {
   pipeline::PerceptionParams perception;
-  /// A perceived object within this distance of a known object of its kind (seen before, or
-  /// believed where the robot set it down) is that object and keeps its id, metres.
+  /// A perceived object within this distance of a known object (seen before, or believed where
+  /// the robot set it down) is that object and keeps its id, metres; nearest pairs first, a known
+  /// object of the other kind (round or not) counting kind_mismatch_m farther.
   double placed_match_distance_m = 0.05;
+  double kind_mismatch_m = 0.03;
   /// Objects the camera cannot see now (outside its view) are remembered where they were last
   /// seen, rather than forgotten.
   bool remember_unseen = true;

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "worldmodel/overlap.h"
+#include "worldmodel/robot/pr2_arm.h"
 
 namespace pickplace::planning::motion {
 namespace {
@@ -52,8 +53,14 @@ std::vector<Grasp> SuggestGrasps(const worldmodel::ObjectModel& object,
   const Eigen::Isometry3d X_base_object = ObjectPose(object);
   const Eigen::Vector3d centre = object.box.center();
   const double half_height = object.box.half_extents().z();
-  // Boxes: the face-aligned yaw nearest to pointing straight ahead; cylinders: straight ahead.
+  // Boxes: the face-aligned yaw nearest to pointing straight ahead; cylinders: pointing away
+  // from the right shoulder (straight ahead for an object in front of it, turned out for one
+  // out to the right, where only a turned gripper reaches).
   double base_yaw = 0.0;
+  if (object.cylinder && params.round_objects_face_shoulder) {
+    const double away = std::atan2(centre.y() - worldmodel::kRightShoulderY, centre.x() + 0.05);
+    base_yaw = 0.05 * std::round(away / 0.05);
+  }
   if (!object.cylinder) {
     const Eigen::Vector3d ax = object.box.pose().linear().col(0);
     const double yaw = std::atan2(ax.y(), ax.x());

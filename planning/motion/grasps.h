@@ -18,6 +18,9 @@ struct GraspParams {
   std::vector<double> forward_pitches_rad = {0.6435011087932844, 0.35, 0.15};
   std::vector<double> height_offsets_m = {0.0, 0.015, -0.015};  ///< from the object's middle
   std::vector<double> yaw_offsets_rad = {0.0, 0.25, -0.25, 0.5, -0.5};
+  /// Forward grasps of a round object point away from the right shoulder (its pan axis) rather
+  /// than straight ahead: out to the right of the robot only such a grasp reaches.
+  bool round_objects_face_shoulder = true;
   bool top_grasps = true;
   /// A top grasp needs this much free height above the object (gripper and wrist).
   double top_clearance_m = 0.28;

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "worldmodel/overlap.h"
+#include "worldmodel/pose.h"
 #include "worldmodel/shape.h"
 
 namespace pickplace::planning::motion {
@@ -466,19 +467,42 @@ std::vector<Eigen::Isometry3d> PickPlacePlanner::SuggestPlacements(
   worldmodel::CollisionExceptions except;
   except.ignore_objects = {object.id};
   except.ignore_stereo_points = true;
+  // Orientations: the object's own, then turned about the vertical to square its box with the
+  // region's (a parking space made for the object turned, or a region at an angle) by the
+  // smallest such turn, then that turn and params_.placement_turns_rad more (a grasp taken at an
+  // angle can still go in straight).
+  std::vector<double> turns = {0.0};
+  {
+    const double d = worldmodel::YawOf(r.pose()) - worldmodel::YawOf(object.box.pose());
+    const double quarter = object.cylinder ? 2 * M_PI : M_PI / 2;
+    const double square = std::remainder(d, quarter);
+    std::vector<double> wanted = {square};
+    for (const double extra : params_.placement_turns_rad) wanted.push_back(square + extra);
+    for (const double t : wanted) {
+      bool seen = false;
+      for (const double u : turns) seen = seen || std::abs(u - t) < 0.02;
+      if (!seen) turns.push_back(t);
+    }
+  }
   std::vector<Eigen::Isometry3d> out;
   for (const auto& p : uv) {
-    Eigen::Isometry3d X = X_base_object;
-    const Eigen::Vector3d c = r.pose() * Eigen::Vector3d(p.x(), p.y(), 0.0);
-    X.translation() = Eigen::Vector3d(c.x(), c.y(), floor_z + bottom_to_origin);
-    // Clear of everything but its support: the object's box lifted 5 mm and shrunk 2 mm.
-    const Eigen::Vector3d shift = X.translation() - X_base_object.translation();
-    Eigen::Isometry3d Xb = object.box.pose();
-    Xb.translation() += shift + Eigen::Vector3d(0, 0, 0.005);
-    const worldmodel::OrientedBox probe(Xb, (object.box.half_extents().array() - 0.002).max(1e-4));
-    if (world_.collision_map.CheckBox(probe, except)) continue;
-    out.push_back(X);
-    if (static_cast<int>(out.size()) >= params_.max_placements) break;
+    for (const double turn : turns) {
+      const Eigen::Matrix3d Rz =
+          Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      Eigen::Isometry3d X = X_base_object;
+      X.linear() = Rz * X_base_object.linear();
+      const Eigen::Vector3d c = r.pose() * Eigen::Vector3d(p.x(), p.y(), 0.0);
+      X.translation() = Eigen::Vector3d(c.x(), c.y(), floor_z + bottom_to_origin);
+      // Clear of everything but its support: the object's box, moved as the object, lifted 5 mm
+      // and shrunk 2 mm.
+      Eigen::Isometry3d Xb = X * X_base_object.inverse() * object.box.pose();
+      Xb.translation().z() += 0.005;
+      const worldmodel::OrientedBox probe(Xb,
+                                          (object.box.half_extents().array() - 0.002).max(1e-4));
+      if (world_.collision_map.CheckBox(probe, except)) continue;
+      out.push_back(X);
+      if (static_cast<int>(out.size()) >= params_.max_placements) return out;
+    }
   }
   return out;
 }

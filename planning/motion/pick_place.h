@@ -33,6 +33,9 @@ struct PickPlaceParams {
   /// top, and a 1 cm voxel's centre lies up to half a voxel above its point.
   double noise_band_m = 0.035;
   double placement_step_m = 0.02;
+  /// Placements try the object as it stands, squared with the region, and squared then turned
+  /// about the vertical by each of these.
+  std::vector<double> placement_turns_rad = {0.25, -0.25};
 };
 
 /// Which objects a suggested motion may pass through (DESIGN.md section 6).

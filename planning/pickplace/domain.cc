@@ -12,6 +12,7 @@
 #include "planning/motion/grasps.h"
 #include "planning/motion/straight_line.h"
 #include "worldmodel/overlap.h"
+#include "worldmodel/robot/pr2_arm.h"
 #include "worldmodel/shape.h"
 
 namespace pickplace::planning::pickplace {
@@ -203,7 +204,8 @@ motion::ArmMotion Memoised(Context& ctx, const PickPlaceWorld& world, const std:
 // short departure along which the fingers may touch those objects (the grasp rule of DESIGN.md
 // section 3, reversed): a straight line back and up (the retreat direction) or straight back, to
 // the first configuration that touches nothing; failing both, the smallest joint step that frees
-// the arm.
+// the arm. Stereo and laser cells the arm is in do not stop it leaving; a fixed object (a shelf
+// refitted by the latest perception) only when the arm is free after at most 3 cm straight back.
 struct MotionStart {
   motion::RobotState state;
   motion::ArmPath depart;  ///< from the arm's configuration to state.q; empty when not needed
@@ -216,29 +218,51 @@ MotionStart StartOfMotion(const PickPlaceWorld& world, const motion::PickPlacePl
   const auto contacts = planner.checker().Contacts(out.state, normal);
   if (contacts.empty()) return out;
   motion::CollisionQuery leaving = normal;
+  // A fixed part of the world (the shelf a retreat ended under, refitted a few millimetres lower
+  // by the next perception) may touch the arm's padding only: then the arm leaves straight back,
+  // and must be free within kFixedDepartM, a little more than the padding.
+  constexpr double kFixedDepartM = 0.03;
+  bool fixed_contact = false;
   for (const auto& c : contacts) {
-    const worldmodel::ObjectModel* o =
-        c.self || c.hit.layer != worldmodel::CollisionLayer::kKnownObjects
-            ? nullptr
-            : world.model().FindObject(c.hit.object_id);
-    // Anything else: the planner reports the start in collision.
-    if (o == nullptr || !o->movable || c.part != motion::CollisionContact::Part::kArm) return out;
-    leaving.arm.ignore_objects.insert(o->id);
+    if (c.self || c.part != motion::CollisionContact::Part::kArm) return out;
+    // Stereo or laser cells where the arm is now are not obstacles (the arm is there: they are
+    // noise, or the arm itself seen by the sensors); leaving may pass through them.
+    if (c.hit.layer == worldmodel::CollisionLayer::kStereoPoints) {
+      leaving.arm.ignore_stereo_points = true;
+      continue;
+    }
+    if (c.hit.layer == worldmodel::CollisionLayer::kLaserPoints) {
+      leaving.arm.ignore_laser_points = true;
+      continue;
+    }
+    const worldmodel::ObjectModel* o = world.model().FindObject(c.hit.object_id);
+    fixed_contact = fixed_contact || o == nullptr || !o->movable;
+    leaving.arm.ignore_objects.insert(c.hit.object_id);
   }
   motion::StraightLineParams line_params = world.motion_params().depart;
   line_params.min_length_m = 0.0;
-  for (const Eigen::Vector3d& direction : {motion::RetreatDirection(), Eigen::Vector3d(-1, 0, 0)}) {
+  std::vector<Eigen::Vector3d> directions = {Eigen::Vector3d(-1, 0, 0)};
+  if (!fixed_contact) directions.insert(directions.begin(), motion::RetreatDirection());
+  const Eigen::Vector3d p0 =
+      worldmodel::RightArmToolPose(out.state.torso_m, out.state.q).translation();
+  for (const Eigen::Vector3d& direction : directions) {
     const motion::StraightLineResult line = motion::PlanStraightLine(
         planner.ik(), planner.checker(), out.state, direction, leaving, line_params);
     motion::RobotState s = out.state;
     for (std::size_t i = 1; i < line.path.size(); ++i) {
       s.q = line.path[i];
+      if (fixed_contact &&
+          (worldmodel::RightArmToolPose(s.torso_m, s.q).translation() - p0).norm() >
+              kFixedDepartM) {
+        break;
+      }
       if (planner.checker().InCollision(s, normal)) continue;
       out.depart.assign(line.path.begin(), line.path.begin() + static_cast<long>(i) + 1);
       out.state = s;
       return out;
     }
   }
+  if (fixed_contact) return out;
   // Blocked (by the shelf above, or the arm's reach): a small joint-space step away, the smallest
   // that frees the arm, each joint in turn.
   const double resolution = world.motion_params().move.check_resolution_m;
@@ -293,7 +317,8 @@ std::vector<worldmodel::Region> Destinations(const PickPlaceWorld& world, const 
   return out;
 }
 
-// True when, held by `grasp`, the object can be set down at the first placement in `region`: a
+// True when, held by `grasp`, the object can be set down at the first placement in `region` (in
+// either orientation there): a
 // collision-free configuration there (movable objects aside) and an approach of at least its
 // minimum length, as PlanPlace will need (a steep grasp cannot be placed deep under a shelf).
 bool GraspFits(const PickPlaceWorld& world, const motion::PickPlacePlanner& planner,
@@ -311,16 +336,21 @@ bool GraspFits(const PickPlaceWorld& world, const motion::PickPlacePlanner& plan
   query.held.ignore_objects = query.arm.ignore_objects;
   query.held.support_surface = SupportUnder(world, region);
   query.held.ignore_stereo_points = true;
-  const Eigen::Isometry3d X_base_tool = targets.front() * grasp.X_tool_object.inverse();
-  int tried = 0;
-  for (const auto& q : planner.ik().Solve(at.torso_m, X_base_tool)) {
-    at.q = q;
-    if (planner.checker().InCollision(at, query)) continue;
-    if (tried++ >= world.motion_params().max_ik_solutions) break;
-    if (motion::PlanApproach(planner.ik(), planner.checker(), at, motion::ApproachDirection(),
-                             query, world.motion_params().approach)
-            .status == motion::MotionStatus::kSolved) {
-      return true;
+  // The first placement centre, in each orientation SuggestPlacements gives there (the object as
+  // it stands, and squared with the region).
+  for (const Eigen::Isometry3d& target : targets) {
+    if ((target.translation() - targets.front().translation()).norm() > 1e-9) break;
+    const Eigen::Isometry3d X_base_tool = target * grasp.X_tool_object.inverse();
+    int tried = 0;
+    for (const auto& q : planner.ik().Solve(at.torso_m, X_base_tool)) {
+      at.q = q;
+      if (planner.checker().InCollision(at, query)) continue;
+      if (tried++ >= world.motion_params().max_ik_solutions) break;
+      if (motion::PlanApproach(planner.ik(), planner.checker(), at, motion::ApproachDirection(),
+                               query, world.motion_params().approach)
+              .status == motion::MotionStatus::kSolved) {
+        return true;
+      }
     }
   }
   return false;

@@ -9,6 +9,7 @@
 #include "planning/motion/grasps.h"
 #include "planning/motion/straight_line.h"
 #include "worldmodel/overlap.h"
+#include "worldmodel/pose.h"
 #include "worldmodel/robot/pr2_arm.h"
 #include "worldmodel/robot/pr2_model.h"
 
@@ -18,6 +19,11 @@ namespace {
 std::string Millimetres(const Eigen::Vector2d& xy) {
   return "(" + std::to_string(static_cast<long>(std::lround(xy.x() * 1000))) + "," +
          std::to_string(static_cast<long>(std::lround(xy.y() * 1000))) + ")";
+}
+
+// The right shoulder's pan axis at the height of the shoulder lift joint, in base_link.
+Eigen::Vector3d ShoulderPosition(double torso_m) {
+  return {-0.05, worldmodel::kRightShoulderY, 0.739675 + torso_m};
 }
 
 // Height of the object's pose origin above its bottom.
@@ -52,12 +58,21 @@ ParkingSpaceGenerator::ParkingSpaceGenerator(const PickPlaceWorld& world,
     spots_.push_back({"from" + Millimetres(X_base_first_->translation().head<2>()),
                       X_base_first_->translation().head<2>(), true});
   }
+  // The tool's yaw now (held) or as a forward grasp will take it (face-aligned, nearest ahead).
+  const double object_yaw = worldmodel::YawOf(motion::ObjectPose(object_));
+  const auto& arm = world_.robot().arm;
+  if (arm.held && arm.held->id == object_.id) {
+    tool_yaw_now_ = worldmodel::YawOf(worldmodel::RightArmToolPose(arm.torso_m, arm.q));
+  } else if (!object_.cylinder) {
+    tool_yaw_now_ = object_yaw - (M_PI / 2) * std::round(object_yaw / (M_PI / 2));
+  }
   std::vector<Eigen::Vector2d> anchors;
+  std::vector<Spot> candidates;
   if (params_.named_parking_first) {
     for (const auto& region : world_.regions()) {
       if (region.kind != worldmodel::RegionKind::kParking) continue;
       const Eigen::Vector2d xy = region.box.center().head<2>();
-      spots_.push_back({region.name, xy, false});
+      candidates.push_back({region.name, xy, false, true});
       anchors.push_back(xy);
     }
   }
@@ -70,27 +85,78 @@ ParkingSpaceGenerator::ParkingSpaceGenerator(const PickPlaceWorld& world,
     const double t = std::clamp((-0.35 - a.y()) / std::max(1e-9, b.y() - a.y()), 0.0, 1.0);
     anchors.push_back(a.head<2>() + t * (b - a).head<2>() + 0.15 * inward);
   }
-  // Sampled spots over the table top, nearest the anchors first.
+  // Sampled spots over the table top.
   const worldmodel::OrientedBox& top = table->top;
   const double step = params_.grid_step_m;
   if (!(step > 0)) throw std::invalid_argument("parking: grid_step_m must be positive");
-  std::vector<Spot> grid;
+  if (!(params_.spread_step_m > 0)) {
+    throw std::invalid_argument("parking: spread_step_m must be positive");
+  }
   const int nx = static_cast<int>(std::floor(top.half_extents().x() / step));
   const int ny = static_cast<int>(std::floor(top.half_extents().y() / step));
+  // Spots beyond the arm's reach (the cheap bound of Passes) are left out here, so that they do
+  // not use up max_examined.
+  const Eigen::Vector3d p_shoulder = ShoulderPosition(arm.torso_m);
+  const double centre_z = table->height_m + object_.box.half_extents().z();
   for (int i = -nx; i <= nx; ++i) {
     for (int j = -ny; j <= ny; ++j) {
       const Eigen::Vector3d p = top.pose() * Eigen::Vector3d(i * step, j * step, 0.0);
-      grid.push_back({"table" + Millimetres(p.head<2>()), p.head<2>(), false});
+      if ((Eigen::Vector3d(p.x(), p.y(), centre_z) - p_shoulder).norm() > params_.max_reach_m) {
+        continue;
+      }
+      candidates.push_back({"table" + Millimetres(p.head<2>()), p.head<2>(), false, false});
     }
   }
+  // Farthest from the other movable objects first (in steps, up to the cap), then the named
+  // regions, then nearest the anchors.
+  // An object in the hand counts where it was picked up: an Ungrasp puts it back there.
+  std::vector<Eigen::Vector2d> others;
+  for (const auto& o : world_.model().objects) {
+    if (!o.movable || o.id == object_.id || (arm.held && arm.held->id == o.id)) continue;
+    others.push_back(o.box.center().head<2>());
+  }
+  if (arm.held && arm.held->id != object_.id && world_.robot().X_base_picked_from) {
+    others.push_back(world_.robot().X_base_picked_from->translation().head<2>());
+  }
+  // So do the parking spaces the goal holds for other objects (chosen earlier in the regression,
+  // filled later).
+  for (const Zone& zone : avoid_) {
+    if (zone.is_motion()) continue;
+    const worldmodel::Region& r = zone.RegionIn(world_);
+    if (r.kind == worldmodel::RegionKind::kParking) others.push_back(r.box.center().head<2>());
+  }
+  const auto spread = [&](const Spot& s) {
+    double d = params_.spread_cap_m;
+    for (const auto& o : others) d = std::min(d, (s.xy_base - o).norm());
+    return static_cast<int>(std::floor(d / params_.spread_step_m + 1e-9));
+  };
   const auto distance = [&anchors](const Spot& s) {
     double best = std::numeric_limits<double>::infinity();
     for (const auto& a : anchors) best = std::min(best, (s.xy_base - a).norm());
     return best;
   };
-  std::stable_sort(grid.begin(), grid.end(),
-                   [&](const Spot& a, const Spot& b) { return distance(a) < distance(b); });
-  spots_.insert(spots_.end(), grid.begin(), grid.end());
+  struct Keyed {
+    int spread;
+    double distance;
+    Spot spot;
+  };
+  std::vector<Keyed> keyed;
+  keyed.reserve(candidates.size());
+  for (auto& c : candidates) keyed.push_back({spread(c), distance(c), std::move(c)});
+  std::stable_sort(keyed.begin(), keyed.end(), [](const Keyed& a, const Keyed& b) {
+    if (a.spread != b.spread) return a.spread > b.spread;
+    if (a.spot.named != b.spot.named) return a.spot.named;
+    return a.distance < b.distance;
+  });
+  for (auto& k : keyed) spots_.push_back(std::move(k.spot));
+}
+
+double ParkingSpaceGenerator::TurnAt(const Eigen::Vector2d& xy) const {
+  if (!params_.face_shoulder) return 0.0;
+  const double away =
+      std::atan2(xy.y() - worldmodel::kRightShoulderY, xy.x() + 0.05);  // from the pan axis
+  const double turn = std::remainder(away - tool_yaw_now_, 2 * M_PI);
+  return std::abs(turn) < params_.min_turn_rad ? 0.0 : turn;
 }
 
 std::optional<worldmodel::Region> ParkingSpaceGenerator::Next() {
@@ -107,11 +173,36 @@ std::optional<worldmodel::Region> ParkingSpaceGenerator::Next() {
 }
 
 std::optional<worldmodel::Region> ParkingSpaceGenerator::Passes(const Spot& spot) const {
+  // Straight first, then turned half and all the way to face away from the shoulder: near the
+  // cabinet a turned arm comes in along its wall, far out only a turned one reaches.
+  std::vector<double> turns = {0.0};
+  const double full = spot.exact ? 0.0 : TurnAt(spot.xy_base);
+  if (full != 0.0) {
+    if (std::abs(0.5 * full) >= params_.min_turn_rad) turns.push_back(0.5 * full);
+    turns.push_back(full);
+  }
+  Rejections why;
+  for (const double turn : turns) {
+    why = {};
+    if (std::optional<worldmodel::Region> region = PassesAt(spot, turn, why)) return region;
+  }
+  // A spot counts once, by the reason its last orientation failed.
+  rejected_.off_table += why.off_table;
+  rejected_.occupied += why.occupied;
+  rejected_.no_headroom += why.no_headroom;
+  rejected_.in_avoided_zone += why.in_avoided_zone;
+  rejected_.unreachable += why.unreachable;
+  return std::nullopt;
+}
+
+std::optional<worldmodel::Region> ParkingSpaceGenerator::PassesAt(const Spot& spot, double turn,
+                                                                  Rejections& why) const {
   const worldmodel::TableModel& table = *world_.model().table;
   Eigen::Isometry3d X = motion::ObjectPose(object_);
   if (spot.exact) {
     X = *X_base_first_;
   } else {
+    X.linear() = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()).toRotationMatrix() * X.linear();
     X.translation() << spot.xy_base.x(), spot.xy_base.y(),
         table.height_m + OriginAboveBottom(object_);
   }
@@ -127,7 +218,7 @@ std::optional<worldmodel::Region> ParkingSpaceGenerator::Passes(const Spot& spot
     for (const Eigen::Vector3d& corner : box.Corners()) {
       const Eigen::Vector3d c = X_top_base * corner;
       if (std::abs(c.x()) > the.x() - clearance || std::abs(c.y()) > the.y() - clearance) {
-        ++rejected_.off_table;
+        ++why.off_table;
         return std::nullopt;
       }
     }
@@ -147,7 +238,7 @@ std::optional<worldmodel::Region> ParkingSpaceGenerator::Passes(const Spot& spot
         Xp, Eigen::Vector3d(he.x() + params_.object_clearance_m,
                             he.y() + params_.object_clearance_m, std::max(1e-4, he.z() - 0.002)));
     if (world_.model().collision_map.CheckBox(probe, except)) {
-      ++rejected_.occupied;
+      ++why.occupied;
       return std::nullopt;
     }
     Eigen::Isometry3d Xc = box.pose();
@@ -155,7 +246,7 @@ std::optional<worldmodel::Region> ParkingSpaceGenerator::Passes(const Spot& spot
     const worldmodel::OrientedBox column(Xc,
                                          Eigen::Vector3d(he.x(), he.y(), 0.5 * params_.headroom_m));
     if (world_.model().collision_map.CheckBox(column, except)) {
-      ++rejected_.no_headroom;
+      ++why.no_headroom;
       return std::nullopt;
     }
   }
@@ -174,7 +265,7 @@ std::optional<worldmodel::Region> ParkingSpaceGenerator::Passes(const Spot& spot
   const bool held = world_.robot().arm.held && world_.robot().arm.held->id == object_.id;
   if (!held && !spot.exact &&
       worldmodel::Overlaps(object_.shape(), worldmodel::Shape(region.box), clearance)) {
-    ++rejected_.occupied;
+    ++why.occupied;
     return std::nullopt;
   }
   const worldmodel::Region grown{
@@ -185,52 +276,77 @@ std::optional<worldmodel::Region> ParkingSpaceGenerator::Passes(const Spot& spot
     if (zone.is_motion()) {
       const MotionVolume& m = *zone.motion();
       for (std::size_t i = 0; i < m.motion.segments.size(); ++i) {
+        // The free-space move is planned again from wherever the arm is when it runs (a motion
+        // starts where the arm is), and can go round an object parked in its way; the straight
+        // lines at the object cannot.
+        if (m.motion.segments[i].name == "move") continue;
         const motion::SweptOverlaps& o =
             world_.validity().Overlaps(m.segment_states[i], m.motion.segments[i].path, {grown});
         if (!o.regions.empty()) {
-          ++rejected_.in_avoided_zone;
+          ++why.in_avoided_zone;
           return std::nullopt;
         }
       }
     } else if (worldmodel::Overlaps(region.box, zone.RegionIn(world_).box, clearance)) {
-      ++rejected_.in_avoided_zone;
+      ++why.in_avoided_zone;
       return std::nullopt;
     }
   }
 
   // Reachable: a forward grasp there with a free IK solution, and the start of its approach.
   // First the cheap bound: within the arm's reach (pan axis to tool frame, 1.0 m) of the shoulder.
-  const Eigen::Vector3d p_shoulder(-0.05, worldmodel::kRightShoulderY,
-                                   0.739675 + world_.robot().arm.torso_m);
+  const Eigen::Vector3d p_shoulder = ShoulderPosition(world_.robot().arm.torso_m);
   if ((box.center() - p_shoulder).norm() > params_.max_reach_m) {
-    ++rejected_.unreachable;
+    ++why.unreachable;
     return std::nullopt;
   }
   const motion::PickPlacePlanner& planner = world_.planner();
-  const std::vector<motion::Grasp> grasps =
-      motion::SuggestGrasps(moved, world_.model(), world_.motion_params().grasps);
+  // The tool poses to try: the held grasp carried to the spot; else the forward grasps of the
+  // object there, those whose yaw is nearest the tool's yaw after the turn first.
+  std::vector<Eigen::Isometry3d> tools;
+  const auto& arm = world_.robot().arm;
+  if (held) {
+    const Eigen::Isometry3d X_object_tool =
+        motion::ObjectPose(object_).inverse() * worldmodel::RightArmToolPose(arm.torso_m, arm.q);
+    tools.push_back(X * X_object_tool);
+  } else {
+    std::vector<motion::Grasp> grasps =
+        motion::SuggestGrasps(moved, world_.model(), world_.motion_params().grasps);
+    grasps.erase(std::remove_if(grasps.begin(), grasps.end(),
+                                [](const motion::Grasp& g) { return g.name.rfind("forward", 0); }),
+                 grasps.end());
+    const double want = tool_yaw_now_ + turn;
+    const auto off = [want](const motion::Grasp& g) {
+      return std::abs(std::remainder(worldmodel::YawOf(g.X_base_tool) - want, 2 * M_PI));
+    };
+    std::stable_sort(grasps.begin(), grasps.end(),
+                     [&](const motion::Grasp& a, const motion::Grasp& b) {
+                       return off(a) + 0.1 * a.cost < off(b) + 0.1 * b.cost;
+                     });
+    for (const auto& g : grasps) {
+      if (static_cast<int>(tools.size()) >= params_.reach_grasps) break;
+      tools.push_back(g.X_base_tool);
+    }
+  }
   motion::CollisionQuery query;
   query.arm.ignore_objects = ignore;
   query.arm.ignore_stereo_points = true;
-  motion::RobotState state = world_.robot().arm;
+  motion::RobotState state = arm;
   state.held.reset();
   state.gripper_opening_m = worldmodel::kGripperMaxOpening;
   const double back = world_.motion_params().approach.min_length_m;
-  int tried = 0;
-  for (const motion::Grasp& grasp : grasps) {
-    if (grasp.name.rfind("forward", 0) != 0) continue;
-    if (tried++ >= params_.reach_grasps) break;
-    Eigen::Isometry3d X_pre = grasp.X_base_tool;
+  for (const Eigen::Isometry3d& X_tool : tools) {
+    Eigen::Isometry3d X_pre = X_tool;
     X_pre.translation() -= back * motion::ApproachDirection();
-    if (!planner.ik().SolveNearest(state.torso_m, X_pre, world_.robot().arm.q)) continue;
+    if (!planner.ik().SolveNearest(state.torso_m, X_pre, arm.q)) continue;
     int solutions = 0;
-    for (const auto& q : planner.ik().Solve(state.torso_m, grasp.X_base_tool)) {
+    for (const auto& q : planner.ik().Solve(state.torso_m, X_tool)) {
       if (solutions++ >= params_.reach_ik_solutions) break;
       state.q = q;
       if (!planner.checker().InCollision(state, query)) return region;
     }
   }
-  ++rejected_.unreachable;
+  ++why.unreachable;
   return std::nullopt;
 }
 

@@ -19,7 +19,7 @@ namespace pickplace::planning::pickplace {
 /// Parameters of parking-space suggestion; printed in reports.
 struct ParkingParams {
   /// Spacing of the spots sampled over the table top, metres.
-  double grid_step_m = 0.05;
+  double grid_step_m = 0.025;
   /// A parking space is the object's own bounding box at the spot, grown by this on every side
   /// (room for the small error of a real place; the original used a fixed 3 x 3 x 30 cm box).
   double margin_m = 0.005;
@@ -39,9 +39,22 @@ struct ParkingParams {
   /// 1.001 m, less the grasp's depth into the object).
   double max_reach_m = 0.95;
   /// Spots looked at per generator at most (a bound on its cost).
-  int max_examined = 300;
+  int max_examined = 1000;
   /// The world's parking regions (RegionKind::kParking) are offered first, then sampled spots.
   bool named_parking_first = true;
+  /// Spots are ranked by their distance from the nearest other movable object, held object's
+  /// pick-up spot or parking space the goal holds (farther first, counted up to this), in steps
+  /// of spread_step_m; within a step named regions first, then the
+  /// spots nearest them. Two objects parked at once then stand apart, and setting one down or
+  /// fetching it does not sweep through the other.
+  double spread_cap_m = 1.0;
+  double spread_step_m = 0.05;
+  /// Where the object cannot be set down as it stands, it may be turned about the vertical,
+  /// half way and then all the way to where the gripper, holding it as it will (or does),
+  /// points away from the right shoulder: the arm then reaches farther out. Turns smaller than
+  /// this are left out.
+  bool face_shoulder = true;
+  double min_turn_rad = 0.1;
   /// Spots offered per call at most.
   int max_candidates = 6;
 };
@@ -56,8 +69,10 @@ struct ParkingParams {
 /// - the right arm reaches: one of the first `reach_grasps` forward grasps of the object there has
 ///   a collision-free IK solution, and so has the start of its approach.
 /// First `first` (e.g. where the held object was picked from) when it passes, then the world's
-/// parking regions (at their centres), then the sampled spots nearest those regions (or, without
-/// any, nearest the right arm's side of the table's front edge). Each is a Region (kind kParking)
+/// parking regions (at their centres) and the sampled spots, farthest from the other movable
+/// objects first (up to spread_cap_m), and among equals the regions, then the spots nearest them
+/// (or, without any, nearest the right arm's side of the table's front edge). At a spot the object
+/// is turned to face away from the shoulder (face_shoulder). Each is a Region (kind kParking)
 /// named "<where>:<object>" ("park_a:thing0", "table(720,-530):thing0", "from(740,-170):thing1";
 /// millimetres in base_link) whose box is the object's bounding box at the spot, grown by
 /// `margin_m`. Builds the world's motion planner for the reachability test.
@@ -89,14 +104,23 @@ class ParkingSpaceGenerator {
     std::string where;
     Eigen::Vector2d xy_base;
     bool exact = false;  ///< `first`: the recorded pose itself
+    bool named = false;  ///< one of the world's parking regions
   };
+  /// The spot's parking space at the first orientation that passes every test.
   std::optional<worldmodel::Region> Passes(const Spot& spot) const;
+  /// The spot's parking space with the object turned by `turn` about the vertical; else why not.
+  std::optional<worldmodel::Region> PassesAt(const Spot& spot, double turn, Rejections& why) const;
+  /// The turn about the vertical that points the tool away from the right shoulder at `xy`.
+  double TurnAt(const Eigen::Vector2d& xy) const;
 
   const PickPlaceWorld& world_;
   worldmodel::ObjectModel object_;
   std::vector<Zone> avoid_;
   ParkingParams params_;
   std::optional<Eigen::Isometry3d> X_base_first_;
+  /// The tool's yaw in base_link now (held), or as a forward grasp will take the object where it
+  /// stands (face-aligned, nearest straight ahead: how objects come out of the cabinet).
+  double tool_yaw_now_ = 0.0;
   std::vector<Spot> spots_;
   std::size_t next_ = 0;
   int given_ = 0;

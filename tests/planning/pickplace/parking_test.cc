@@ -1,13 +1,18 @@
 // Parking spaces on the swap scene: inside the table, sized by the object's own box, clear of
-// the protected regions and of everything in the map, reachable (checked independently: a
-// collision-free IK solution of a forward grasp there, by brute force over all solutions).
+// the protected regions and of everything in the map, farthest from the other objects first,
+// reachable (checked independently: a collision-free IK solution of a grasp there, by brute force
+// over all grasps and solutions).
 #include "planning/pickplace/parking.h"
+
+#include <algorithm>
+#include <cmath>
 
 #include <gtest/gtest.h>
 
 #include "planning/motion/grasps.h"
 #include "tests/planning/pickplace/swap_world.h"
 #include "worldmodel/overlap.h"
+#include "worldmodel/pose.h"
 #include "worldmodel/robot/pr2_model.h"
 
 namespace pickplace::planning::pickplace {
@@ -39,8 +44,18 @@ TEST(ParkingTest, SpacesAreOnTheTableSizedClearAndReachable) {
     const auto spaces = SuggestParkingSpaces(*w, object, avoid, params);
     ASSERT_GE(spaces.size(), 2u) << id;
     EXPECT_EQ(spaces.size(), static_cast<std::size_t>(params.max_candidates));
-    // The world's parking regions first.
-    EXPECT_EQ(spaces[0].name, std::string("park_a:") + id);
+    // Farthest from the other movable object first, in steps of spread_step_m.
+    const worldmodel::ObjectModel& other =
+        *w->model().FindObject(id == std::string("thing0") ? "thing1" : "thing0");
+    const auto spread = [&](const worldmodel::Region& s) {
+      const double d = (s.box.center().head<2>() - other.box.center().head<2>()).norm();
+      return static_cast<int>(
+          std::floor(std::min(d, params.spread_cap_m) / params.spread_step_m + 1e-9));
+    };
+    for (std::size_t i = 1; i < spaces.size(); ++i) {
+      EXPECT_GE(spread(spaces[i - 1]), spread(spaces[i]))
+          << spaces[i - 1].name << " " << spaces[i].name;
+    }
     const worldmodel::TableModel& table = *w->model().table;
     for (const auto& s : spaces) {
       EXPECT_EQ(s.kind, worldmodel::RegionKind::kParking);
@@ -64,8 +79,13 @@ TEST(ParkingTest, SpacesAreOnTheTableSizedClearAndReachable) {
       for (const auto& part : w->model().cabinet->parts) {
         EXPECT_FALSE(worldmodel::Overlaps(part.box, s.box)) << s.name << " " << part.id;
       }
-      // Reachable, by an independent brute-force check over every grasp and IK solution.
+      // Reachable, by an independent brute-force check over every grasp and IK solution, with
+      // the object as the space has it (turned about the vertical where it must be).
       Eigen::Isometry3d X = motion::ObjectPose(object);
+      const double turn = worldmodel::YawOf(s.box.pose()) - worldmodel::YawOf(object.box.pose());
+      EXPECT_LE(std::abs(std::remainder(turn, 2 * M_PI)), 1.2) << s.name;
+      X.linear() =
+          Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()).toRotationMatrix() * X.linear();
       X.translation().head<2>() = s.box.center().head<2>();
       X.translation().z() +=
           table.height_m - (object.box.center().z() - object.box.half_extents().z());
@@ -77,12 +97,15 @@ TEST(ParkingTest, SpacesAreOnTheTableSizedClearAndReachable) {
 TEST(ParkingTest, ProtectedRegionsAndPutBackFirst) {
   const auto w = MakeWorld(SwapScene());
   const worldmodel::ObjectModel& box = *w->model().FindObject("thing1");
-  // Protecting park_a moves the first space elsewhere, clear of park_a.
+  // Protecting park_a (a parking space the goal holds for another object) keeps every space
+  // clear of it, and the first one well away from it.
+  const worldmodel::Region& park_a = *w->FindRegion("park_a");
   const auto spaces = SuggestParkingSpaces(*w, box, {Zone::Named("park_a")});
   ASSERT_FALSE(spaces.empty());
-  EXPECT_EQ(spaces[0].name, "park_b:thing1");
+  EXPECT_GE((spaces[0].box.center() - park_a.box.center()).head<2>().norm(), 0.15)
+      << spaces[0].name;
   for (const auto& s : spaces) {
-    EXPECT_FALSE(worldmodel::Overlaps(s.box, w->FindRegion("park_a")->box, 0.02)) << s.name;
+    EXPECT_FALSE(worldmodel::Overlaps(s.box, park_a.box, 0.02)) << s.name;
   }
   // A recorded pose comes first ("back where it was"), at that pose.
   Eigen::Isometry3d from = motion::ObjectPose(box);

@@ -3,11 +3,9 @@
 // Both goal orders must reach the goal in the true scene; soup first must discover, while
 // planning the box's place motion in the now, that the soup can blocks it.
 //
-// DISABLED for now (run with --gtest_also_run_disabled_tests): both runs get as far as parking
-// the objects and then fail when the place of the second parked object sweeps through the first
-// and no parking space clear of that motion is found (see planning/README.md, "The pickplace
-// domain", known problems). Box first did reach the goal in an earlier configuration of the
-// suggestors (steep grasps first, no grasp-destination test), soup first needs that test.
+// Parking is what made this hard: the right arm reaches only a small patch of table right of the
+// cabinet, and two objects parked at once must stand far enough apart that setting one down or
+// fetching it does not sweep through the other (planning/README.md, "The pickplace domain").
 #include <cstdio>
 #include <ctime>
 #include <string>
@@ -125,7 +123,7 @@ const SwapRun& SoupFirst() {
   return *run;
 }
 
-TEST(SwapTest, DISABLED_BoxFirstTakesBothOutThenBoxToTheBackThenCanToTheFront) {
+TEST(SwapTest, BoxFirstTakesBothOutThenBoxToTheBackThenCanToTheFront) {
   const SwapRun& run = BoxFirst();
   Report("box-first", run);
   ASSERT_TRUE(run.result.success) << run.result.reason;
@@ -143,7 +141,7 @@ TEST(SwapTest, DISABLED_BoxFirstTakesBothOutThenBoxToTheBackThenCanToTheFront) {
   EXPECT_EQ(run.log.front(), "Scan");
 }
 
-TEST(SwapTest, DISABLED_SoupFirstDiscoversTheCanInTheBoxsWay) {
+TEST(SwapTest, SoupFirstDiscoversTheCanInTheBoxsWay) {
   const SwapRun& run = SoupFirst();
   Report("soup-first", run);
   ASSERT_TRUE(run.result.success) << run.result.reason;
