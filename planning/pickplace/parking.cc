@@ -176,7 +176,8 @@ std::optional<worldmodel::Region> ParkingSpaceGenerator::Passes(const Spot& spot
   // Straight first, then turned half and all the way to face away from the shoulder: near the
   // cabinet a turned arm comes in along its wall, far out only a turned one reaches.
   std::vector<double> turns = {0.0};
-  const double full = spot.exact ? 0.0 : TurnAt(spot.xy_base);
+  const bool may_turn = object_.cylinder || !params_.turn_round_objects_only;
+  const double full = spot.exact || !may_turn ? 0.0 : TurnAt(spot.xy_base);
   if (full != 0.0) {
     if (std::abs(0.5 * full) >= params_.min_turn_rad) turns.push_back(0.5 * full);
     turns.push_back(full);

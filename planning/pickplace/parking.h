@@ -54,6 +54,10 @@ struct ParkingParams {
   /// points away from the right shoulder: the arm then reaches farther out. Turns smaller than
   /// this are left out.
   bool face_shoulder = true;
+  /// Turn only round objects (turning one changes nothing but the grasp; a turned box is seen at
+  /// a new angle and its later grasps may no longer fit under a shelf). Off: on the perceived swap
+  /// it made soup first no better (0 of 5 seeds against 1) and box first no worse (4 of 5).
+  bool turn_round_objects_only = false;
   double min_turn_rad = 0.1;
   /// Spots offered per call at most.
   int max_candidates = 6;

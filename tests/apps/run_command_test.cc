@@ -97,14 +97,18 @@ YAML::Node CheckSwap(const fs::path& dir, const Result& r) {
   const double sum = report["planning_time_s"]["task"].as<double>() +
                      report["planning_time_s"]["motion"].as<double>() +
                      report["planning_time_s"]["perception"].as<double>();
-  EXPECT_NEAR(total, sum, 1e-6);
+  EXPECT_NEAR(total, sum, 1e-4);  // each printed to 6 significant digits
   EXPECT_GT(report["outputs"]["animation_frames"].as<int>(), 10);
   return report;
 }
 
-// Disabled until the domain reaches the swap goal (the planner gives up after 5 replans today);
-// run with --gtest_also_run_disabled_tests.
-TEST_F(RunCommandTest, DISABLED_SwapBoxFirstExecutesToTheGoalInTheTrueWorld) {
+// The main job end to end on perceived worlds, seed 1 (box first reaches the goal with seeds 1, 2,
+// 4 and 5 of 1-5; see planning/README.md). Skipped under AddressSanitizer: its slowdown runs the
+// motion planners into their time limits, and the run is no longer the seed's run.
+TEST_F(RunCommandTest, SwapBoxFirstExecutesToTheGoalInTheTrueWorld) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "timing-dependent under AddressSanitizer";
+#endif
   const Result r = RunCmd("--out " + dir_.string() + " --seed 1");
   const YAML::Node report = CheckSwap(dir_, r);
   EXPECT_EQ(report["order"].as<std::string>(), "box-first");
@@ -125,7 +129,10 @@ TEST_F(RunCommandTest, DISABLED_SwapBoxFirstExecutesToTheGoalInTheTrueWorld) {
   EXPECT_NE(r.out.find("executing"), std::string::npos);  // progress on the terminal
 }
 
-// Disabled with the box-first test, for the same reason.
+// Disabled: on perceived worlds soup first reaches the goal with seed 5 only of 1-5 (a parked
+// object's stray stereo points and a re-perceived parking spot defeat the later steps; see
+// planning/README.md); run with --gtest_also_run_disabled_tests. On the ground truth it succeeds
+// (tests/planning/pickplace/swap_test.cc).
 TEST_F(RunCommandTest, DISABLED_SwapSoupFirstDiscoversTheCanInTheWayAndStillSucceeds) {
   const Result r = RunCmd("--out " + dir_.string() + " --order soup-first --seed 1");
   const YAML::Node report = CheckSwap(dir_, r);
