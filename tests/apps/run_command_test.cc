@@ -1,10 +1,7 @@
 // `pickplace run` end to end, as a user runs it: the swap task in both orders on the shipped
 // scene, checked through report.json (read with yaml-cpp, a JSON superset parser) and the files
 // it writes; and its usage errors.
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -12,27 +9,17 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include "tests/support/run_command.h"
+
 namespace pickplace::apps {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int status = -1;
-  std::string out;
-};
+using Result = testing::CommandResult;
 
 Result RunCmd(const std::string& args) {
-  const std::string cmd = std::string(PICKPLACE_BIN) + " run " + args + " 2>&1";
-  Result r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf;
-  std::size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
-  const int raw = pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
+  return testing::RunCommand(std::string(PICKPLACE_BIN) + " run " + args);
 }
 
 class RunCommandTest : public ::testing::Test {

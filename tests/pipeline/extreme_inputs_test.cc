@@ -1,9 +1,6 @@
 // Issue 7's extreme perception inputs through the pickplace command, as a user runs them: a
 // 5-million-point cloud, a cloud far outside the workspace, and an empty cabinet.
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -14,6 +11,7 @@
 #include "drivers/pcd/pcd_io.h"
 #include "drivers/pcd/recording.h"
 #include "pipeline/cloud_thinning.h"
+#include "tests/support/run_command.h"
 #include "worldmodel/scene_yaml.h"
 
 namespace pickplace::pipeline {
@@ -21,22 +19,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int status = -1;
-  std::string out;  // stdout and stderr together
-};
+using Result = testing::CommandResult;
 
 Result RunPickplace(const std::string& args) {
-  const std::string cmd = std::string(PICKPLACE_BIN) + " " + args + " 2>&1";
-  Result r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf;
-  std::size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
-  const int raw = pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
+  return testing::RunCommand(std::string(PICKPLACE_BIN) + " " + args);
 }
 
 std::string Datasets() { return PICKPLACE_DATASETS_DIR; }

@@ -1,10 +1,7 @@
 #include "drivers/ros/bag_recording.h"
 
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -15,6 +12,7 @@
 #include "drivers/pcd/recording.h"
 #include "drivers/sim/simulated_pr2.h"
 #include "pipeline/perception.h"
+#include "tests/support/run_command.h"
 #include "worldmodel/scene_yaml.h"
 
 namespace pickplace::drivers::ros1 {
@@ -133,16 +131,10 @@ TEST_F(BagRecordingTest, CountsWhatItWrote) {
 
 TEST_F(BagRecordingTest, RosbagInfoReadsIt) {
 #ifdef PICKPLACE_ROSBAG
-  const std::string cmd = std::string(PICKPLACE_ROSBAG) + " info " + Path("scans.bag") + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  std::string out;
-  std::array<char, 4096> buf;
-  std::size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 0) << out;
+  const testing::CommandResult r =
+      testing::RunCommand(std::string(PICKPLACE_ROSBAG) + " info " + Path("scans.bag"));
+  const std::string& out = r.out;
+  EXPECT_EQ(r.status, 0) << out;
   for (const char* topic :
        {"/narrow_stereo_textured/points2", "/tilt_scan", "/tf_static", "/tf ", "/joint_states"}) {
     EXPECT_NE(out.find(topic), std::string::npos) << topic << "\n" << out;
