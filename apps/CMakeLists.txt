@@ -13,7 +13,8 @@ target_link_libraries(pickplace_run_lib PUBLIC pickplace::drivers pickplace::pip
 pickplace_warnings(pickplace_run_lib)
 
 add_executable(pickplace main.cc plan_motion_command.cc process_command.cc run_command.cc
-                         segment_command.cc simulate_command.cc world_outputs.cc)
+                         segment_command.cc simulate_command.cc task_run.cc trials_command.cc
+                         world_outputs.cc)
 target_link_libraries(pickplace PRIVATE pickplace_cli pickplace::pipeline pickplace::drivers
                                         pickplace::motion pickplace::worldmodel pickplace_run_lib)
 target_compile_definitions(pickplace PRIVATE PICKPLACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -14,6 +14,8 @@ int RunSegment(const std::vector<std::string>& args);
 int RunPlanMotion(const std::vector<std::string>& args);
 /// The main job: HPN in the simulated world, closed loop (run_command.cc).
 int RunRun(const std::vector<std::string>& args);
+/// The task N times with seeded variation and injected faults (trials_command.cc).
+int RunTrials(const std::vector<std::string>& args);
 /// ROS 1 nodes (built with PICKPLACE_WITH_ROS): the live perception node and the simulator node.
 int RunLive(const std::vector<std::string>& args);
 int RunSimNode(const std::vector<std::string>& args);

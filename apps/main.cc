@@ -21,6 +21,8 @@ const Command kCommands[] = {
     {"run",
      "plan and execute a task in the simulated world (HPN, closed loop); the swap by default",
      pickplace::apps::RunRun},
+    {"trials", "run the task N times with seeded variation and injected faults; write trials.json",
+     pickplace::apps::RunTrials},
     {"simulate", "simulate the PR2's narrow stereo and tilting laser in a scene; write a recording",
      pickplace::apps::RunSimulate},
     {"process", "build the world model and collision map from recorded clouds",

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 #include <tuple>
@@ -52,7 +53,93 @@ const T& Binding(const planning::hpn::Primitive& primitive, const char* suggesto
   }
 }
 
+// "table", "stereo points", "the robot's body" for a contact.
+std::string ContactName(const pm::CollisionContact& c) {
+  std::string n = c.self ? "the robot's body"
+                  : c.hit.layer == worldmodel::CollisionLayer::kKnownObjects
+                      ? c.hit.object_id
+                      : worldmodel::CollisionLayerName(c.hit.layer);
+  if (c.part == pm::CollisionContact::Part::kHeldObject) n += " (held object)";
+  return n;
+}
+
 }  // namespace
+
+std::optional<std::string> GateMotion(const pm::CollisionChecker& checker,
+                                      const pm::RobotState& arm, const pm::ArmMotion& motion,
+                                      const std::set<std::string>& movable, double resolution_m) {
+  for (const auto& seg : motion.segments) {
+    if (seg.name != "move" || seg.path.empty()) continue;
+    pm::RobotState state = arm;
+    if (!seg.holding) state.held.reset();
+    pm::CollisionQuery q;
+    q.arm.ignore_objects = movable;
+    q.held.ignore_objects = movable;
+    if (state.held) q.arm.ignore_objects.insert(state.held->id);
+    const double reach = pm::HeldReachM(state);
+    auto contacts_at = [&](const worldmodel::ArmJoints& joints) {
+      pm::RobotState at = state;
+      at.q = joints;
+      std::set<std::string> names;
+      for (const auto& c : checker.Contacts(at, q)) names.insert(ContactName(c));
+      return names;
+    };
+    auto refuse = [&](const std::set<std::string>& names, std::size_t i) {
+      // Known objects (the table, a cabinet part, ...) first, then the layers and the body.
+      std::vector<std::string> ordered(names.begin(), names.end());
+      std::stable_partition(ordered.begin(), ordered.end(), [](const std::string& n) {
+        return n.rfind("stereo", 0) != 0 && n.rfind("laser", 0) != 0 &&
+               n.rfind("the robot", 0) != 0;
+      });
+      std::string what;
+      for (const auto& n : ordered) what += (what.empty() ? "" : ", ") + n;
+      if (what.empty()) what = "the collision map";
+      return "planned path collides with " + what + " (" + seg.name + ", between waypoints " +
+             std::to_string(i) + " and " + std::to_string(i + 1) + " of " +
+             std::to_string(seg.path.size()) + ")";
+    };
+    // The planner's departure (planning/pickplace: StartOfMotion): an arm that starts touching
+    // something (its padding in a shelf refitted by the latest perception, the object it just
+    // set down) may leave it, touching nothing else, up to the first free waypoint; from there
+    // on the move must be free.
+    const std::set<std::string> at_start = contacts_at(seg.path.front());
+    std::size_t free_from = 0;
+    if (!at_start.empty()) {
+      while (free_from < seg.path.size() && !contacts_at(seg.path[free_from]).empty()) {
+        ++free_from;
+      }
+      for (std::size_t i = 0; i + 1 <= free_from && i + 1 < seg.path.size(); ++i) {
+        const int n = pm::DenseSteps(seg.path[i], seg.path[i + 1], resolution_m, reach);
+        for (int k = 1; k <= n; ++k) {
+          std::set<std::string> names = contacts_at(
+              pm::Interpolate(seg.path[i], seg.path[i + 1], static_cast<double>(k) / n));
+          for (const auto& s : at_start) names.erase(s);
+          if (!names.empty()) return refuse(names, i);
+        }
+      }
+      if (free_from >= seg.path.size()) return refuse(at_start, seg.path.size() - 1);
+    }
+    const pm::ArmPath rest(seg.path.begin() + static_cast<long>(free_from), seg.path.end());
+    int bad = -1;
+    if (pm::PathIsValid(checker, state, rest, q, resolution_m, &bad)) continue;
+    // Name everything the failing stretch touches.
+    const std::size_t i = bad < 0 ? 0 : static_cast<std::size_t>(bad);
+    std::set<std::string> names;
+    if (i + 1 < rest.size()) {
+      const int n = pm::DenseSteps(rest[i], rest[i + 1], 0.5 * resolution_m, reach);
+      for (int k = 0; k <= n; ++k) {
+        for (const auto& name :
+             contacts_at(pm::Interpolate(rest[i], rest[i + 1], static_cast<double>(k) / n))) {
+          names.insert(name);
+        }
+      }
+    } else {
+      names = contacts_at(rest[i]);
+    }
+    return refuse(names, free_from + i);
+  }
+  return std::nullopt;
+}
 
 std::vector<drivers::ArmStep> ArmStepsOf(const pm::ArmMotion& motion, bool open_first) {
   std::vector<drivers::ArmStep> steps;
@@ -95,6 +182,39 @@ bool PrimitiveRunner::InView(const Eigen::Vector3d& p_base,
   return u >= m && v >= m && u <= k.width - m && v <= k.height - m;
 }
 
+bool PrimitiveRunner::InHole(const worldmodel::PointCloud& stereo,
+                             const Eigen::Vector3d& p_base) const {
+  if (!stereo.organized() || stereo.points.size() != std::size_t{stereo.width} * stereo.height) {
+    return false;
+  }
+  const worldmodel::NarrowStereoIntrinsics k;
+  const Eigen::Vector3d p = stereo.X_base_sensor.inverse() * p_base;
+  if (p.z() < 0.3) return false;
+  const int u = static_cast<int>(std::lround(k.cx + k.focal_px * p.x() / p.z()));
+  const int v = static_cast<int>(std::lround(k.cy + k.focal_px * p.y() / p.z()));
+  const int w = params_.hole_window_px;
+  const int width = static_cast<int>(stereo.width), height = static_cast<int>(stereo.height);
+  if (u < 0 || v < 0 || u >= width || v >= height) return false;
+  for (int y = std::max(0, v - w); y <= std::min(height - 1, v + w); ++y) {
+    for (int x = std::max(0, u - w); x <= std::min(width - 1, u + w); ++x) {
+      if (stereo.points[static_cast<std::size_t>(y) * width + x].allFinite()) return false;
+    }
+  }
+  return true;
+}
+
+bool PrimitiveRunner::NoteMissingSweep(const pipeline::SensorFrame& frame,
+                                       std::vector<std::string>* notes) {
+  if (frame.laser) have_sweep_ = true;
+  if (!frame.laser_missing) return true;
+  const std::string note = have_sweep_
+                               ? "the laser sweep did not arrive: the previous sweep is kept"
+                               : "the laser sweep did not arrive and there is no earlier one";
+  frame_notes_.push_back(note);
+  if (notes) notes->push_back(note);
+  return have_sweep_;
+}
+
 worldmodel::WorldModel PrimitiveRunner::Perceive(const pipeline::SensorFrame& frame,
                                                  double* seconds) {
   const auto t0 = Clock::now();
@@ -115,7 +235,9 @@ worldmodel::WorldModel PrimitiveRunner::Perceive(const pipeline::SensorFrame& fr
       const bool same_kind =
           r.world.objects[i].cylinder.has_value() == known[k].cylinder.has_value();
       const double d = (r.world.objects[i].box.center() - known[k].box.center()).norm();
-      if (d <= params_.placed_match_distance_m) {
+      const double limit = slipped_.count(known[k].id) ? params_.slipped_match_distance_m
+                                                       : params_.placed_match_distance_m;
+      if (d <= limit) {
         pairs.emplace_back(d + (same_kind ? 0.0 : params_.kind_mismatch_m), i, k);
       }
     }
@@ -152,15 +274,23 @@ worldmodel::WorldModel PrimitiveRunner::Perceive(const pipeline::SensorFrame& fr
     for (const auto& o : r.world.objects) {
       if (worldmodel::Overlaps(o.box, old.box)) covered = true;
     }
+    const bool in_hole = InHole(frame.stereo, old.box.center());
+    const bool slipped = slipped_.count(old.id) > 0;
     if (params_.remember_unseen && !covered &&
-        !InView(old.box.center(), frame.stereo.X_base_sensor)) {
+        (slipped || in_hole || !InView(old.box.center(), frame.stereo.X_base_sensor))) {
       r.world.objects.push_back(old);
-      r.world.notes.push_back(old.id +
-                              " is out of view: remembered where it was last seen or set down");
+      r.world.notes.push_back(
+          old.id + (slipped   ? " slipped from the gripper and is not seen: believed where it "
+                                "was picked"
+                    : in_hole ? " lies in a hole of the stereo frame: remembered where it was"
+                              : " is out of view: remembered where it was last seen or set down"));
       remembered = true;
     } else {
       r.world.notes.push_back(old.id + " was not seen where it was believed to be");
     }
+  }
+  for (std::size_t k = 0; k < known.size(); ++k) {
+    if (known_matched[k]) slipped_.erase(known[k].id);  // seen again
   }
   for (std::size_t i = 0; i < r.segmentation.objects.size() && i < r.world.objects.size(); ++i) {
     r.segmentation.objects[i].id = r.world.objects[i].id;
@@ -172,6 +302,8 @@ worldmodel::WorldModel PrimitiveRunner::Perceive(const pipeline::SensorFrame& fr
     map.SetStereoPoints(CroppedBase(frame.stereo, params_.perception));
     if (!laser_base_.empty()) map.SetLaserPoints(laser_base_, laser_origin_base_);
   }
+  r.world.notes.insert(r.world.notes.end(), frame_notes_.begin(), frame_notes_.end());
+  frame_notes_.clear();
   objects_ = r.world.objects;
   const double s = std::chrono::duration<double>(Clock::now() - t0).count();
   perception_time_s_ += s;
@@ -188,18 +320,21 @@ std::optional<Eigen::Isometry3d> PrimitiveRunner::X_base_picked_from() const {
 
 worldmodel::WorldModel PrimitiveRunner::Start(bool full_scan) {
   const pipeline::SensorFrame frame = full_scan ? robot_.Scan() : robot_.Sense();
+  NoteMissingSweep(frame, nullptr);
   ReadJoints(frame.joints);
   return Perceive(frame, nullptr);
 }
 
 worldmodel::WorldModel PrimitiveRunner::Rescan() {
   const pipeline::SensorFrame frame = robot_.Scan();
+  NoteMissingSweep(frame, nullptr);
   ReadJoints(frame.joints);
   return Perceive(frame, nullptr);
 }
 
 planning::hpn::ExecutionResult PrimitiveRunner::Execute(const planning::hpn::Primitive& primitive,
-                                                        worldmodel::WorldModel* world) {
+                                                        worldmodel::WorldModel* world,
+                                                        const pm::CollisionChecker* gate) {
   if (world == nullptr) throw std::invalid_argument("PrimitiveRunner::Execute: world is null");
   PrimitiveRecord rec;
   rec.name = primitive.name;
@@ -221,15 +356,26 @@ planning::hpn::ExecutionResult PrimitiveRunner::Execute(const planning::hpn::Pri
     frame = robot_.Scan();
     sensed = true;
     rec.message = "scanned";
+    if (!NoteMissingSweep(frame, &rec.notes)) {
+      fail("scanned, but the laser sweep did not arrive and there is no earlier one");
+    } else if (frame.laser_missing) {
+      rec.message += " (the laser sweep did not arrive: the previous sweep is kept)";
+    }
   } else if (name == pp::kLookPrimitive) {
     const std::string id = primitive.args.empty() ? "" : primitive.args[0];
     const worldmodel::ObjectModel* o = find(id);
     if (o == nullptr) {
       fail("no object '" + id + "' in the world model to look at");
     } else {
-      frame = robot_.LookAt(o->box.center());
+      const Eigen::Vector3d centre = o->box.center();
+      frame = robot_.LookAt(centre);
       sensed = true;
       rec.message = "looked at " + id;
+      if (InHole(frame.stereo, centre)) {
+        rec.notes.push_back("the stereo frame has a hole where " + id +
+                            " is: remembered, to be looked at again");
+        fail("looked at " + id + ", but the stereo frame has no returns where it is (a hole)");
+      }
     }
   } else if (name == pp::kPickPrimitive || name == pp::kPlacePrimitive) {
     const bool pick = name == pp::kPickPrimitive;
@@ -238,6 +384,7 @@ planning::hpn::ExecutionResult PrimitiveRunner::Execute(const planning::hpn::Pri
     const std::string id = primitive.args.empty() ? "" : primitive.args[0];
     rec.handled = id;
     const worldmodel::ObjectModel* object = pick ? find(id) : nullptr;
+    pm::ArmMotion sent;  // what goes to the robot
     if (motion.status != pm::MotionStatus::kSolved) {
       fail(std::string("the motion is not solved (") + pm::MotionStatusName(motion.status) + ")");
     } else if (pick && arm_.held) {
@@ -247,14 +394,33 @@ planning::hpn::ExecutionResult PrimitiveRunner::Execute(const planning::hpn::Pri
     } else if (!pick && (!arm_.held || arm_.held->id != id)) {
       fail("the gripper does not hold " + id);
     } else {
+      sent = motion;
+      if (motion_fault_ && motion_fault_(primitive, &sent)) rec.motion_corrupted = true;
+      std::set<std::string> movable;
+      for (const auto& o : objects_) {
+        if (o.movable) movable.insert(o.id);
+      }
+      if (arm_.held) movable.erase(arm_.held->id);
+      const std::optional<std::string> refused =
+          gate ? GateMotion(*gate, arm_, sent, movable, gate_resolution_m_) : std::nullopt;
+      if (refused) {
+        rec.gate_rejected = true;
+        fail("the safety gate refused the motion: " + *refused);
+      }
+    }
+    if (rec.success) {
       const worldmodel::ObjectModel picked = object ? *object : worldmodel::ObjectModel{};
       const bool open_first = arm_.gripper_opening_m < worldmodel::kGripperMaxOpening - 1e-3;
-      drivers::ArmResult result = robot_.RunArm(ArmStepsOf(motion, open_first));
+      drivers::ArmResult result = robot_.RunArm(ArmStepsOf(sent, open_first));
       frame = std::move(result.frame);
       sensed = true;
       rec.contacts = result.contacts;
       rec.robot_s = result.duration_s;
       rec.message = result.message;
+      rec.arm_status = result.status;
+      NoteMissingSweep(frame, &rec.notes);
+      const bool stopped = result.status == drivers::ArmStatus::kStopped;
+      if (stopped) rec.notes.push_back("the arm stopped part-way: its state read from the joints");
       if (result.status == drivers::ArmStatus::kRejected) {
         fail("the robot rejected the motion: " + result.message);
       } else if (pick) {
@@ -272,13 +438,25 @@ planning::hpn::ExecutionResult PrimitiveRunner::Execute(const planning::hpn::Pri
             arm_.held = pm::HeldObject{
                 id, worldmodel::TransformShape(picked.shape(), X_base_tool.inverse())};
           }
+          if (stopped) fail("the arm stopped holding " + id + ": " + result.message);
+        } else if (stopped) {
+          fail("the arm stopped before grasping " + id + ": " + result.message);
         } else {
+          if (result.status == drivers::ArmStatus::kDone) {
+            // The gripper closed on the object and lost it: it slipped and fell.
+            slipped_.insert(id);
+            rec.notes.push_back(id +
+                                " slipped from the gripper: nothing is held; believed where it "
+                                "was picked until perception sees it again");
+          }
           fail("the grasp of " + id + " failed: " + result.message);
         }
       } else {
         if (result.holding) {
-          fail("the gripper still holds " + id + " after the place");
+          fail(stopped ? "the arm stopped before releasing " + id + ": " + result.message
+                       : "the gripper still holds " + id + " after the place");
         } else {
+          if (stopped) fail("the arm stopped after releasing " + id + ": " + result.message);
           if (picked_ && picked_->id == id) {
             // The model as picked, moved to where the place set it down.
             worldmodel::ObjectModel moved = *picked_;

@@ -27,6 +27,15 @@ struct PrimitiveRecord {
   std::string handled;
   double perception_s = 0.0;  ///< wall-clock time of the perception update after it
   double robot_s = 0.0;       ///< robot time it took
+  /// Arm commands: how the robot ended it (kDone when none was sent).
+  drivers::ArmStatus arm_status = drivers::ArmStatus::kDone;
+  /// The bound motion was corrupted before it was sent (an injected planner fault).
+  bool motion_corrupted = false;
+  /// The safety gate refused the motion: it collides in the current world model.
+  bool gate_rejected = false;
+  /// What the runner noticed and did about it: a missing laser sweep (the previous one kept), a
+  /// stereo hole over a known object (remembered), an object that slipped, an arm that stopped.
+  std::vector<std::string> notes;
 };
 
 /// Parameters of the runner; printed in reports.
@@ -37,11 +46,17 @@ struct PrimitiveRunnerParams {
   /// object of the other kind (round or not) counting kind_mismatch_m farther.
   double placed_match_distance_m = 0.05;
   double kind_mismatch_m = 0.03;
+  /// An object that slipped from the gripper fell somewhere under the lift: the object perceived
+  /// nearest where it was picked, within this distance, is it (metres).
+  double slipped_match_distance_m = 0.15;
   /// Objects the camera cannot see now (outside its view) are remembered where they were last
   /// seen, rather than forgotten.
   bool remember_unseen = true;
   /// Pixels of margin inside the image for an object's centre to count as in view.
   double view_margin_px = 20.0;
+  /// A known object whose centre projects into a window of this half size (pixels) without a
+  /// single stereo return lies in a hole of the frame: it is remembered, not forgotten.
+  int hole_window_px = 8;
 };
 
 /// Converts a planned pick or place (motion::ArmMotion) into robot steps: its segments in order,
@@ -49,6 +64,18 @@ struct PrimitiveRunnerParams {
 /// pick (a motion that starts holding) opens the gripper first when `open_first`.
 std::vector<drivers::ArmStep> ArmStepsOf(const planning::motion::ArmMotion& motion,
                                          bool open_first);
+
+/// The safety gate in front of every arm command: re-checks the motion's free-space moves
+/// ("move" segments, the part a sampling planner answers) densely against `checker` (built on
+/// the current world model's collision map, as the planner's) with the planner's validity rules
+/// for moves (planning::motion::PathIsValid at `resolution_m`; movable objects in `movable` are
+/// excepted, as the planner's tiers may pass through them: ClearX guards those). `arm` is the
+/// robot as it is now (torso, gripper, held object). Returns nullopt when the motion may run,
+/// else "planned path collides with <what> (<segment>, between waypoints i and i+1)".
+std::optional<std::string> GateMotion(const planning::motion::CollisionChecker& checker,
+                                      const planning::motion::RobotState& arm,
+                                      const planning::motion::ArmMotion& motion,
+                                      const std::set<std::string>& movable, double resolution_m);
 
 /// Runs the pickplace domain's primitives on a drivers::Robot and re-perceives after each
 /// (DESIGN.md section 2: a Robot followed by Perception): ScanPrimitive scans, LookPrimitive
@@ -77,10 +104,22 @@ class PrimitiveRunner {
 
   /// Runs one primitive and re-perceives; the new world model is returned through `world`.
   /// Expected failures (an unknown object, a failed grasp, a rejected path, nothing held to
-  /// place) are in the result. Throws std::invalid_argument for an unknown primitive name or a
-  /// primitive without its motion binding.
+  /// place, a motion the gate refuses, an object that slipped, an arm that stopped) are in the
+  /// result. With `gate` (a checker on the current world model's collision map) every pick and
+  /// place motion passes GateMotion first. Throws std::invalid_argument for an unknown primitive
+  /// name or a primitive without its motion binding.
   planning::hpn::ExecutionResult Execute(const planning::hpn::Primitive& primitive,
-                                         worldmodel::WorldModel* world);
+                                         worldmodel::WorldModel* world,
+                                         const planning::motion::CollisionChecker* gate = nullptr);
+
+  /// An injected planner fault (pickplace trials): called with each pick or place primitive and
+  /// a copy of its bound motion just before the gate and the robot; returns true when it
+  /// changed the motion.
+  using MotionFault =
+      std::function<bool(const planning::hpn::Primitive&, planning::motion::ArmMotion*)>;
+  void SetMotionFault(MotionFault fault) { motion_fault_ = std::move(fault); }
+  /// The resolution of the gate's dense check, metres (the planner's move check by default).
+  void SetGateResolution(double resolution_m) { gate_resolution_m_ = resolution_m; }
 
   /// A final scan (laser sweep and stereo frame) and perception update, without a primitive.
   worldmodel::WorldModel Rescan();
@@ -104,11 +143,23 @@ class PrimitiveRunner {
   worldmodel::WorldModel Perceive(const pipeline::SensorFrame& frame, double* seconds);
   void ReadJoints(const pipeline::JointState& joints);
   bool InView(const Eigen::Vector3d& p_base, const Eigen::Isometry3d& X_base_camera) const;
+  /// True when the stereo frame has no return at all around where `p_base` projects (a hole):
+  /// the camera did not see that place.
+  bool InHole(const worldmodel::PointCloud& stereo, const Eigen::Vector3d& p_base) const;
+  /// Notes a frame whose laser sweep did not arrive; false when there is no earlier sweep.
+  bool NoteMissingSweep(const pipeline::SensorFrame& frame, std::vector<std::string>* notes);
 
   drivers::Robot& robot_;
   PrimitiveRunnerParams params_;
   pipeline::Perception perception_;
   PerceivedCallback perceived_;
+  MotionFault motion_fault_;
+  double gate_resolution_m_ = planning::motion::MoveParams{}.check_resolution_m;
+  bool have_sweep_ = false;  // a laser sweep has arrived
+  /// Objects that slipped from the gripper: believed where they were picked (the arm over them
+  /// may hide them) until perception sees them again.
+  std::set<std::string> slipped_;
+  std::vector<std::string> frame_notes_;  // notes of the current frame, for the world model
   planning::motion::RobotState arm_;
   double head_pan_ = 0.0;
   double head_tilt_ = 0.0;

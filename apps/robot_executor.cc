@@ -37,7 +37,10 @@ const planning::hpn::World& RobotExecutor::CurrentWorld() const { return world()
 planning::hpn::ExecutionResult RobotExecutor::Execute(const planning::hpn::Primitive& primitive) {
   const pp::Knowledge before = world().knowledge();
   worldmodel::WorldModel model;
-  const planning::hpn::ExecutionResult result = runner_.Execute(primitive, &model);
+  const bool arm = primitive.name == pp::kPickPrimitive || primitive.name == pp::kPlacePrimitive;
+  const planning::motion::CollisionChecker* gate =
+      gate_ && arm ? &world().planner().checker() : nullptr;
+  const planning::hpn::ExecutionResult result = runner_.Execute(primitive, &model, gate);
   ++revision_;
   MakeWorld(std::move(model), pp::AfterPrimitive(before, primitive, result.success));
   if (executed_) executed_(runner_.records().back());

@@ -36,8 +36,10 @@ class RobotExecutor : public planning::hpn::Executor {
   /// The current world as the domain's type. Throws std::logic_error before Start.
   const planning::pickplace::PickPlaceWorld& world() const;
 
-  /// Runs the primitive and re-perceives (see PrimitiveRunner::Execute); then calls the executed
-  /// callback. Throws std::logic_error before Start.
+  /// Runs the primitive and re-perceives (see PrimitiveRunner::Execute), every pick and place
+  /// motion through the safety gate on the current world's collision map (its planner's checker)
+  /// unless SetSafetyGate(false); then calls the executed callback. Throws std::logic_error
+  /// before Start.
   planning::hpn::ExecutionResult Execute(const planning::hpn::Primitive& primitive) override;
 
   /// A final scan and perception update (no primitive, knowledge kept), e.g. to check the
@@ -47,6 +49,9 @@ class RobotExecutor : public planning::hpn::Executor {
   /// Called after every primitive with its record (and the new world).
   using ExecutedCallback = std::function<void(const PrimitiveRecord&)>;
   void SetExecutedCallback(ExecutedCallback callback) { executed_ = std::move(callback); }
+
+  /// The safety gate (PrimitiveRunner::Execute) on or off; on by default.
+  void SetSafetyGate(bool on) { gate_ = on; }
 
   PrimitiveRunner& runner() { return runner_; }
   const PrimitiveRunner& runner() const { return runner_; }
@@ -60,6 +65,7 @@ class RobotExecutor : public planning::hpn::Executor {
   std::unique_ptr<planning::pickplace::PickPlaceWorld> world_;
   std::uint64_t revision_ = 0;
   ExecutedCallback executed_;
+  bool gate_ = true;
 };
 
 }  // namespace pickplace::apps

@@ -14,6 +14,8 @@ const char* ArmStatusName(ArmStatus status) {
       return "rejected";
     case ArmStatus::kGraspFailed:
       return "grasp failed";
+    case ArmStatus::kStopped:
+      return "stopped";
   }
   return "unknown";
 }

@@ -48,9 +48,12 @@ enum class ArmStatus {
   kDone,         ///< every step ran
   kRejected,     ///< not started: the path does not start where the arm is, or leaves limits
   kGraspFailed,  ///< ran, but the gripper closed on nothing (it closed completely)
+  /// Stopped part-way through a path step (a controller fault or a preempted goal): the arm stays
+  /// where it stopped and the remaining steps did not run; the joints tell where it is.
+  kStopped,
 };
 
-/// "done", "rejected", "grasp failed".
+/// "done", "rejected", "grasp failed", "stopped".
 const char* ArmStatusName(ArmStatus status);
 
 /// What running an arm command came to, with the sensor frame taken afterwards.
@@ -59,7 +62,9 @@ struct ArmResult {
   std::string message;                 ///< why it failed, or a note (e.g. how far an object fell)
   std::vector<RobotContact> contacts;  ///< every collision while moving (the command still ran)
   double gripper_opening_m = 0.0;      ///< after the command
-  bool holding = false;         ///< the gripper closed on something and is still closed on it
+  /// The gripper closed on something and is still closed on it (false after an object slipped
+  /// out of it, whatever the status).
+  bool holding = false;
   double duration_s = 0.0;      ///< robot time the command took
   pipeline::SensorFrame frame;  ///< a laser sweep and a stereo frame after the command
 };

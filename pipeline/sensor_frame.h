@@ -28,6 +28,9 @@ struct JointState {
 struct SensorFrame {
   worldmodel::PointCloud stereo;
   std::optional<worldmodel::PointCloud> laser;
+  /// A laser sweep was asked for (a scan, the end of an arm command) but never arrived; `laser`
+  /// is then empty. Frames that never ask for one (a look, a stereo-only sense) leave it false.
+  bool laser_missing = false;
   JointState joints;
   double stamp_s = 0.0;
 };

@@ -42,6 +42,20 @@ Eigen::Matrix3d Rz(double yaw) { return Eigen::AngleAxisd(yaw, Eigen::Vector3d::
 
 }  // namespace
 
+const char* SimFaultName(SimFault fault) {
+  switch (fault) {
+    case SimFault::kSlip:
+      return "slip";
+    case SimFault::kStereoHole:
+      return "stereo_hole";
+    case SimFault::kMissingSweep:
+      return "missing_sweep";
+    case SimFault::kStop:
+      return "stop";
+  }
+  return "unknown";
+}
+
 struct SimulatedRobot::Solids {
   std::vector<std::pair<std::string, Shape>> shapes;  // base_link; the held object left out
   std::vector<worldmodel::OrientedBox> body;          // the robot's own body, unpadded
@@ -58,6 +72,17 @@ SimulatedRobot::SimulatedRobot(worldmodel::Scene scene, SimulatedRobotParams par
     throw std::invalid_argument(
         "SimulatedRobot: check_resolution_m must be > 0 and contact_tolerance_m >= 0");
   }
+  const SimulatedFaults& f = params_.faults;
+  auto unit = [](double v) { return v >= 0 && v <= 1; };
+  if (!unit(f.slip_fraction) || !unit(f.stop_fraction) || !unit(f.hole_u) || !unit(f.hole_v) ||
+      !(f.hole_area_fraction > 0 && f.hole_area_fraction <= 1)) {
+    throw std::invalid_argument(
+        "SimulatedRobot: fault fractions must lie in 0 ... 1 (the hole's area above 0)");
+  }
+}
+
+void SimulatedRobot::Fired(SimFault kind, int count, std::string detail) {
+  fired_.push_back(FiredFault{kind, count, sensors_.now_s(), std::move(detail)});
 }
 
 Eigen::Isometry3d SimulatedRobot::ToolPose() const {
@@ -303,8 +328,37 @@ pipeline::SensorFrame SimulatedRobot::Capture(bool laser) {
     return std::move(c.cloud);
   };
   pipeline::SensorFrame frame;
-  if (laser) frame.laser = filtered(sensors_.CaptureLaserSweep());
+  if (laser) {
+    ++laser_sweeps_;
+    if (laser_sweeps_ == params_.faults.missing_sweep) {
+      frame.laser_missing = true;
+      Fired(SimFault::kMissingSweep, laser_sweeps_, "the laser sweep never arrived");
+    } else {
+      frame.laser = filtered(sensors_.CaptureLaserSweep());
+    }
+  }
   frame.stereo = filtered(sensors_.CaptureStereo());
+  ++stereo_frames_;
+  if (stereo_frames_ == params_.faults.stereo_hole_on_frame && frame.stereo.organized()) {
+    // A rectangle of the image's aspect with the scheduled area, NaN.
+    const SimulatedFaults& f = params_.faults;
+    const int w = frame.stereo.width, h = frame.stereo.height;
+    const double side = std::sqrt(f.hole_area_fraction);
+    const int hw = std::clamp(static_cast<int>(std::lround(side * w)), 1, w);
+    const int hh = std::clamp(static_cast<int>(std::lround(side * h)), 1, h);
+    const int u0 = static_cast<int>(std::lround(f.hole_u * (w - hw)));
+    const int v0 = static_cast<int>(std::lround(f.hole_v * (h - hh)));
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (int v = v0; v < v0 + hh; ++v) {
+      for (int u = u0; u < u0 + hw; ++u) {
+        frame.stereo.points[static_cast<std::size_t>(v) * w + u] = Eigen::Vector3f(nan, nan, nan);
+      }
+    }
+    Fired(SimFault::kStereoHole, stereo_frames_,
+          "stereo frame " + std::to_string(stereo_frames_) + " has a hole of " +
+              std::to_string(hw) + " x " + std::to_string(hh) + " px at (" + std::to_string(u0) +
+              ", " + std::to_string(v0) + ")");
+  }
   frame.joints = Joints();
   frame.stamp_s = sensors_.now_s();
   return frame;
@@ -387,8 +441,12 @@ ArmResult SimulatedRobot::RunArm(const std::vector<ArmStep>& steps) {
     }
     if (step.kind == ArmStep::Kind::kCloseGripper) {
       std::string message;
+      const bool was_holding = held_.has_value();
       if (!Grasp(&message) && result.status == ArmStatus::kDone) {
         result.status = ArmStatus::kGraspFailed;
+      } else if (!was_holding && held_) {
+        ++grasps_;
+        if (grasps_ == params_.faults.slip_on_grasp) slip_armed_ = true;
       }
       notes.push_back(message);
       result.duration_s += params_.gripper_time_s;
@@ -397,6 +455,10 @@ ArmResult SimulatedRobot::RunArm(const std::vector<ArmStep>& steps) {
       continue;
     }
     if (step.path.empty()) continue;
+    ++path_steps_;
+    const bool stops = path_steps_ == params_.faults.stop_on_path_step;
+    const bool slips = slip_armed_ && held_.has_value();
+    slip_armed_ = false;
     // The path from where the arm is through every waypoint, checked densely.
     std::vector<ArmJoints> through;
     through.push_back(scene_.robot.right_arm);
@@ -408,11 +470,19 @@ ArmResult SimulatedRobot::RunArm(const std::vector<ArmStep>& steps) {
                                                     params_.check_resolution_m, kHeldReachM));
       total += counts.back();
     }
-    const Solids solids = SolidsInBase();
+    Solids solids = SolidsInBase();
     std::map<std::tuple<std::string, int, std::string>, std::size_t> index;
     int sample = 0;
+    // The samples at which the scheduled faults strike (at least one sample in).
+    const int stop_at =
+        stops ? std::max(1, static_cast<int>(std::lround(params_.faults.stop_fraction * total)))
+              : -1;
+    const int slip_at =
+        slips ? std::max(1, static_cast<int>(std::lround(params_.faults.slip_fraction * total)))
+              : -1;
+    bool stopped = false;
     Eigen::Vector3d last_observed = ToolPose().translation();
-    for (std::size_t i = 1; i < through.size(); ++i) {
+    for (std::size_t i = 1; i < through.size() && !stopped; ++i) {
       const ArmJoints& a = through[i - 1];
       const ArmJoints& b = through[i];
       double dt = 0.0;
@@ -420,9 +490,30 @@ ArmResult SimulatedRobot::RunArm(const std::vector<ArmStep>& steps) {
         dt = std::max(dt,
                       std::abs(b[j] - a[j]) / (params_.velocity_fraction * limits[j].max_velocity));
       }
-      result.duration_s += dt;
+      if (counts[i - 1] < 1) result.duration_s += dt;
       for (int k = 1; k <= counts[i - 1]; ++k) {
+        if (sample == stop_at) {
+          stopped = true;
+          break;
+        }
         ++sample;
+        result.duration_s += dt / counts[i - 1];
+        if (sample == slip_at && held_) {
+          const std::string id = *held_;
+          std::string released;
+          Release(&released);
+          scene_.robot.right_gripper_m = 0.0;  // the fingers close on nothing
+          sensors_stale_ = true;
+          solids = SolidsInBase();  // the dropped object is an obstacle now
+          const std::size_t onto = released.find(" onto ");
+          const std::string what =
+              id + " slipped out of the gripper at " +
+              std::to_string(static_cast<int>(std::lround(100.0 * sample / total))) + " % of " +
+              step.name + " and dropped" +
+              (onto == std::string::npos ? std::string() : released.substr(onto));
+          notes.push_back(what);
+          Fired(SimFault::kSlip, grasps_, what);
+        }
         const ArmJoints q =
             planning::motion::Interpolate(a, b, static_cast<double>(k) / counts[i - 1]);
         scene_.robot.right_arm = q;
@@ -450,8 +541,19 @@ ArmResult SimulatedRobot::RunArm(const std::vector<ArmStep>& steps) {
     }
     sensors_stale_ = true;
     Observe(step.name);
+    if (stopped) {
+      const std::string what =
+          step.name + " stopped at " +
+          std::to_string(static_cast<int>(std::lround(100.0 * sample / total))) +
+          " % of the step; the remaining steps did not run";
+      result.status = ArmStatus::kStopped;
+      notes.push_back(what);
+      Fired(SimFault::kStop, path_steps_, what);
+      break;
+    }
   }
   sensors_.AdvanceClock(result.duration_s);
+  slip_armed_ = false;  // a slip belongs to the command that grasped
   for (const auto& n : notes) {
     if (n.empty()) continue;
     result.message += (result.message.empty() ? "" : "; ") + n;

@@ -16,6 +16,46 @@
 
 namespace pickplace::drivers::sim {
 
+/// Faults the simulated robot injects (issue 7, `pickplace trials`), each scheduled by count,
+/// counting from 1 over the robot's lifetime (0: never). Each fires at most once.
+struct SimulatedFaults {
+  /// The held object slips out of the gripper part-way through the first path step after the
+  /// k-th successful grasp (the pick's lift), at `slip_fraction` of that step: it falls and
+  /// settles on the support below it as a released object does, and the fingers close on
+  /// nothing.
+  int slip_on_grasp = 0;
+  double slip_fraction = 0.5;
+  /// The k-th stereo frame has a hole: a rectangle of NaN pixels, the image's aspect, covering
+  /// `hole_area_fraction` of it; `hole_u`, `hole_v` place it from the left/top (0) to the
+  /// right/bottom (1) of the room left for it.
+  int stereo_hole_on_frame = 0;
+  double hole_area_fraction = 0.3;
+  double hole_u = 0.5;
+  double hole_v = 0.5;
+  /// The k-th laser sweep (of a scan or at the end of an arm command) never arrives: the frame
+  /// has no laser cloud and SensorFrame::laser_missing set.
+  int missing_sweep = 0;
+  /// The k-th path step stops at `stop_fraction` of its samples: ArmStatus::kStopped, the arm
+  /// left where it stopped (holding what it held), the remaining steps not run.
+  int stop_on_path_step = 0;
+  double stop_fraction = 0.5;
+};
+
+/// The kinds of SimulatedFaults.
+enum class SimFault { kSlip, kStereoHole, kMissingSweep, kStop };
+
+/// "slip", "stereo_hole", "missing_sweep", "stop".
+const char* SimFaultName(SimFault fault);
+
+/// A fault that fired: which, its count (the k of its schedule), when (robot time) and what it
+/// did.
+struct FiredFault {
+  SimFault kind = SimFault::kSlip;
+  int count = 0;
+  double robot_time_s = 0.0;
+  std::string detail;
+};
+
 /// Parameters of primitive execution in the simulated world; printed in reports.
 struct SimulatedRobotParams {
   SensorSimParams sensors;
@@ -49,6 +89,8 @@ struct SimulatedRobotParams {
   /// The observer sees the robot every time the tool has moved this far (and at every step's
   /// end), metres.
   double observe_step_m = 0.03;
+  /// Injected faults (none by default).
+  SimulatedFaults faults;
 };
 
 /// What the observer is shown: the true scene (the arm, head, gripper and object poses as they
@@ -65,8 +107,9 @@ struct SimulatedMoment {
 /// robot's own body boxes) and reports each collision with what was hit; closing the gripper on
 /// an object attaches it at its true relative pose (centred between the pads), opening it
 /// releases the object, which settles upright on the support below with a small seeded random
-/// pose error. Its sensors (SimulatedPr2) then see the new true scene. Deterministic for a seed.
-/// Non-copyable.
+/// pose error. Its sensors (SimulatedPr2) then see the new true scene. Faults scheduled in
+/// SimulatedRobotParams::faults fire at their counts and are recorded (fired_faults()).
+/// Deterministic for a seed. Non-copyable.
 class SimulatedRobot : public Robot {
  public:
   /// Throws std::invalid_argument when the scene's solids cannot be built.
@@ -99,6 +142,14 @@ class SimulatedRobot : public Robot {
   const SimulatedRobotParams& params() const { return params_; }
   /// Robot time, seconds.
   double now_s() const { return sensors_.now_s(); }
+  /// The injected faults that fired so far, in order.
+  const std::vector<FiredFault>& fired_faults() const { return fired_; }
+  /// Counts so far (what the fault schedules count): successful grasps, stereo frames, laser
+  /// sweeps asked for, path steps started.
+  int grasps() const { return grasps_; }
+  int stereo_frames() const { return stereo_frames_; }
+  int laser_sweeps() const { return laser_sweeps_; }
+  int path_steps() const { return path_steps_; }
 
  private:
   struct Solids;
@@ -107,6 +158,7 @@ class SimulatedRobot : public Robot {
   void MoveHeld();
   bool Grasp(std::string* message);
   void Release(std::string* message);
+  void Fired(SimFault kind, int count, std::string detail);
   pipeline::SensorFrame Capture(bool laser);
   void Observe(const std::string& step);
 
@@ -118,6 +170,12 @@ class SimulatedRobot : public Robot {
   std::optional<std::string> held_;
   Eigen::Isometry3d X_tool_held_ = Eigen::Isometry3d::Identity();
   std::function<void(const SimulatedMoment&)> observer_;
+  int grasps_ = 0;
+  int stereo_frames_ = 0;
+  int laser_sweeps_ = 0;
+  int path_steps_ = 0;
+  bool slip_armed_ = false;  // the scheduled grasp happened: the next path step slips
+  std::vector<FiredFault> fired_;
 };
 
 }  // namespace pickplace::drivers::sim

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "drivers/sim/simulated_robot.h"
+#include "planning/motion/ik.h"
 #include "planning/pickplace/domain_world.h"
 #include "worldmodel/scene_yaml.h"
 #include "worldmodel/world_from_scene.h"
@@ -184,6 +185,161 @@ TEST(PrimitiveRunnerTest, ExpectedFailuresAreResultsAndMisuseThrows) {
   EXPECT_THROW(runner.Execute(Make("DancePrimitive", {}), &world), std::invalid_argument);
   EXPECT_THROW(runner.Execute(Make(pp::kPickPrimitive, {"thing0"}), &world),
                std::invalid_argument);  // no motion bound
+}
+
+// The safety gate (issue 7): the planner's own pick passes it; the same pick with its free-space
+// move bent through the table (as the original robot's planner once answered) is refused, naming
+// the table, and the robot does not move; the planner's pick then runs.
+TEST(PrimitiveRunnerTest, TheGateRefusesAMoveThroughTheTableAndPassesThePlannersMove) {
+  const worldmodel::Scene scene = Swap();
+  drivers::sim::SimulatedRobot sim(scene, Fast(), 1);
+  PrimitiveRunner runner(sim);
+  worldmodel::WorldModel world = runner.Start();
+  auto r = runner.Execute(Make(pp::kLookPrimitive, {"thing1"}), &world);
+  ASSERT_TRUE(r.success) << r.message;
+  const pm::PickPlaceParams params;
+  pm::ArmMotion pick;
+  {
+    const pm::PickPlacePlanner planner(world, params);
+    pick = planner.PlanPick(runner.arm(), "thing1");
+  }
+  ASSERT_EQ(pick.status, pm::MotionStatus::kSolved) << pick.reason;
+  const std::set<std::string> movable = {"thing0", "thing1"};
+  const double resolution = params.move.check_resolution_m;
+  auto gate = std::make_unique<pm::CollisionChecker>(world.collision_map, params.checker);
+  EXPECT_EQ(GateMotion(*gate, runner.arm(), pick, movable, resolution), std::nullopt);
+
+  // A waypoint with the tool 2 cm inside the table top, right of the cabinet, put into the move.
+  pm::ArmMotion bad = pick;
+  ASSERT_FALSE(bad.segments.empty());
+  ASSERT_EQ(bad.segments[0].name, "move");
+  auto& move = bad.segments[0].path;
+  ASSERT_GE(move.size(), 2u);
+  Eigen::Isometry3d X_world_tool = Eigen::Isometry3d::Identity();
+  X_world_tool.translation() = Eigen::Vector3d(0.70, -0.55, 0.73);
+  const pm::RightArmIk ik;
+  const auto q_in_table = ik.SolveNearest(
+      runner.arm().torso_m, worldmodel::BaseLinkPose(scene.robot).inverse() * X_world_tool,
+      move[move.size() / 2]);
+  ASSERT_TRUE(q_in_table.has_value());
+  {
+    pm::RobotState at = runner.arm();
+    at.q = *q_in_table;
+    bool in_table = false;
+    for (const auto& c : gate->Contacts(at)) in_table = in_table || c.hit.object_id == "table";
+    ASSERT_TRUE(in_table) << "the bent waypoint should put the gripper in the table";
+  }
+  move.insert(move.begin() + static_cast<long>(move.size() / 2) + 1, *q_in_table);
+  // The fixed solids the bent move passes through first: the cabinet's right wall on its way
+  // to the table, or the table.
+  auto names_fixed = [](const std::string& s) {
+    return s.find("table") != std::string::npos || s.find("cabinet") != std::string::npos;
+  };
+  const auto verdict = GateMotion(*gate, runner.arm(), bad, movable, resolution);
+  ASSERT_TRUE(verdict.has_value());
+  EXPECT_NE(verdict->find("planned path collides with"), std::string::npos) << *verdict;
+  EXPECT_TRUE(names_fixed(*verdict)) << *verdict;
+  EXPECT_NE(verdict->find("move"), std::string::npos) << *verdict;
+
+  // In the runner: the planner's answer corrupted on its way to the robot, caught by the gate.
+  const worldmodel::ArmJoints arm_before = sim.truth().robot.right_arm;
+  runner.SetMotionFault([&](const Primitive&, pm::ArmMotion* m) {
+    *m = bad;
+    return true;
+  });
+  r = runner.Execute(
+      WithMotion(Make(pp::kPickPrimitive, {"thing1"}), pp::kPickMotionSuggestor, pick), &world,
+      gate.get());
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("safety gate refused"), std::string::npos) << r.message;
+  EXPECT_TRUE(names_fixed(r.message)) << r.message;
+  EXPECT_TRUE(runner.records().back().gate_rejected);
+  EXPECT_TRUE(runner.records().back().motion_corrupted);
+  EXPECT_TRUE(runner.records().back().contacts.empty());
+  EXPECT_EQ(sim.truth().robot.right_arm, arm_before);  // nothing moved
+  EXPECT_FALSE(runner.arm().held.has_value());
+
+  // The planner's own pick, through a gate on the new world model, runs and grasps the box.
+  runner.SetMotionFault(nullptr);
+  gate = std::make_unique<pm::CollisionChecker>(world.collision_map, params.checker);
+  r = runner.Execute(
+      WithMotion(Make(pp::kPickPrimitive, {"thing1"}), pp::kPickMotionSuggestor, pick), &world,
+      gate.get());
+  EXPECT_TRUE(r.success) << r.message;
+  EXPECT_FALSE(runner.records().back().gate_rejected);
+  ASSERT_TRUE(sim.held().has_value());
+  EXPECT_EQ(*sim.held(), "thing1");
+}
+
+// Faults the robot reports: a grasp that slips fails the pick with the reason, the runner holds
+// nothing and perception finds the dropped box; an arm that stops fails the primitive, the arm
+// read from the joints; a missing laser sweep is noted and the previous one kept.
+TEST(PrimitiveRunnerTest, SlipsStopsAndMissingSweepsAreFailuresWithReasonsOrNotes) {
+  const worldmodel::Scene scene = Swap();
+  drivers::sim::SimulatedRobotParams p = Fast();
+  p.faults.slip_on_grasp = 1;
+  p.faults.slip_fraction = 0.5;
+  p.faults.missing_sweep = 2;  // the Scan primitive's (the start scan is the first)
+  drivers::sim::SimulatedRobot sim(scene, p, 1);
+  PrimitiveRunner runner(sim);
+  worldmodel::WorldModel world = runner.Start();
+  auto r = runner.Execute(Make(pp::kScanPrimitive, {}), &world);
+  EXPECT_TRUE(r.success) << r.message;
+  EXPECT_NE(r.message.find("did not arrive"), std::string::npos) << r.message;
+  ASSERT_EQ(runner.records().back().notes.size(), 1u);
+  EXPECT_GT(world.collision_map.laser_cell_count(), 0u);  // the previous sweep kept
+  r = runner.Execute(Make(pp::kLookPrimitive, {"thing1"}), &world);
+  ASSERT_TRUE(r.success) << r.message;
+  const Eigen::Vector3d box_before = world.FindObject("thing1")->box.center();
+  pm::ArmMotion pick;
+  {
+    const pm::PickPlacePlanner planner(world);
+    pick = planner.PlanPick(runner.arm(), "thing1");
+  }
+  ASSERT_EQ(pick.status, pm::MotionStatus::kSolved) << pick.reason;
+  r = runner.Execute(
+      WithMotion(Make(pp::kPickPrimitive, {"thing1"}), pp::kPickMotionSuggestor, pick), &world);
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("slipped"), std::string::npos) << r.message;
+  EXPECT_FALSE(runner.arm().held.has_value());
+  EXPECT_FALSE(sim.held().has_value());
+  EXPECT_LT(runner.arm().gripper_opening_m, 1e-3);  // read from the joints: closed on nothing
+  // The box is perceived again where it fell (the lift carried it some centimetres back first),
+  // under its own id.
+  const worldmodel::ObjectModel* box = world.FindObject("thing1");
+  ASSERT_NE(box, nullptr);
+  EXPECT_LT((box->box.center().head<2>() - box_before.head<2>()).norm(),
+            PrimitiveRunnerParams{}.slipped_match_distance_m);
+  EXPECT_LT((box->box.center().head<2>() - TrueCentreInBase(sim, "thing1").head<2>()).norm(),
+            0.015);
+  ASSERT_EQ(sim.fired_faults().size(), 2u);
+}
+
+TEST(PrimitiveRunnerTest, AnArmThatStopsFailsThePrimitiveAndTheArmIsReadFromTheJoints) {
+  const worldmodel::Scene scene = Swap();
+  drivers::sim::SimulatedRobotParams p = Fast();
+  p.faults.stop_on_path_step = 1;  // the pick's move
+  p.faults.stop_fraction = 0.5;
+  drivers::sim::SimulatedRobot sim(scene, p, 1);
+  PrimitiveRunner runner(sim);
+  worldmodel::WorldModel world = runner.Start();
+  auto r = runner.Execute(Make(pp::kLookPrimitive, {"thing1"}), &world);
+  ASSERT_TRUE(r.success) << r.message;
+  pm::ArmMotion pick;
+  {
+    const pm::PickPlacePlanner planner(world);
+    pick = planner.PlanPick(runner.arm(), "thing1");
+  }
+  ASSERT_EQ(pick.status, pm::MotionStatus::kSolved) << pick.reason;
+  r = runner.Execute(
+      WithMotion(Make(pp::kPickPrimitive, {"thing1"}), pp::kPickMotionSuggestor, pick), &world);
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("stopped"), std::string::npos) << r.message;
+  EXPECT_EQ(runner.records().back().arm_status, drivers::ArmStatus::kStopped);
+  EXPECT_EQ(runner.arm().q, sim.truth().robot.right_arm);
+  EXPECT_NE(runner.arm().q, pick.segments[0].path.back());
+  EXPECT_FALSE(runner.arm().held.has_value());
+  EXPECT_NE(world.FindObject("thing1"), nullptr);
 }
 
 }  // namespace

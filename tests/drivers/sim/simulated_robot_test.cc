@@ -314,5 +314,142 @@ TEST(SimulatedRobotTest, TheObserverSeesEveryStepEnd) {
   EXPECT_EQ(std::count(steps.begin(), steps.end(), "approach"), 4);
 }
 
+// Injected faults (issue 7): each fires at its scheduled count, does what it says, and is
+// recorded; nothing fires without a schedule.
+
+TEST(SimulatedRobotFaultsTest, TheHeldObjectSlipsPartWayThroughTheLiftAndFallsBackOnTheTable) {
+  PickSetup s = MakePick();
+  SimulatedRobotParams p = Small();
+  p.faults.slip_on_grasp = 1;
+  p.faults.slip_fraction = 0.5;
+  SimulatedRobot robot(s.scene, p, 3);
+  const ArmResult r = robot.RunArm({ArmStep::Open("open"), ArmStep::Path("approach", s.approach),
+                                    ArmStep::Close(), ArmStep::Path("lift", s.lift)});
+  EXPECT_EQ(r.status, ArmStatus::kDone) << r.message;
+  EXPECT_FALSE(r.holding);
+  EXPECT_FALSE(robot.held().has_value());
+  EXPECT_NE(r.message.find("box0 slipped out of the gripper"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("onto table_top"), std::string::npos) << r.message;
+  EXPECT_EQ(r.gripper_opening_m, 0.0);  // the fingers closed on nothing
+  // The lift went on to its end without the box.
+  EXPECT_EQ(RightArmFromJoints(robot.Joints()), s.lift.back());
+  // The box stands on the table top again (bottom at z 0.75), near where it was picked: it left
+  // the table by about half the 10 cm lift before it fell.
+  const auto& box = std::get<worldmodel::OrientedBox>(robot.truth().FindObject("box0")->shape);
+  EXPECT_NEAR(box.Support(-Eigen::Vector3d::UnitZ()).z(), 0.75, 1e-9);
+  const Eigen::Vector3d c = ObjectCentre(robot, "box0");
+  EXPECT_LT((c.head<2>() - kBoxCentre.head<2>()).norm(), p.settle_position_error_m * 1.5 + 1e-3);
+  ASSERT_EQ(robot.fired_faults().size(), 1u);
+  EXPECT_EQ(robot.fired_faults()[0].kind, SimFault::kSlip);
+  EXPECT_EQ(robot.fired_faults()[0].count, 1);
+  EXPECT_STREQ(SimFaultName(SimFault::kSlip), "slip");
+  EXPECT_EQ(robot.grasps(), 1);
+}
+
+TEST(SimulatedRobotFaultsTest, APathStepStopsPartWayAndTheArmStaysWhereItStopped) {
+  PickSetup s = MakePick();
+  SimulatedRobotParams p = Small();
+  p.faults.stop_on_path_step = 1;  // the approach
+  p.faults.stop_fraction = 0.5;
+  SimulatedRobot robot(s.scene, p, 1);
+  const ArmResult r = robot.RunArm({ArmStep::Open("open"), ArmStep::Path("approach", s.approach),
+                                    ArmStep::Close(), ArmStep::Path("lift", s.lift)});
+  EXPECT_EQ(r.status, ArmStatus::kStopped);
+  EXPECT_STREQ(ArmStatusName(r.status), "stopped");
+  EXPECT_NE(r.message.find("approach stopped at"), std::string::npos) << r.message;
+  // The grasp and the lift did not run: nothing held, the gripper still open.
+  EXPECT_FALSE(r.holding);
+  EXPECT_NEAR(r.gripper_opening_m, worldmodel::kGripperMaxOpening, 1e-12);
+  // The tool stands about half way along the 10 cm approach (forward kinematics of the joints
+  // the robot reports).
+  const ArmJoints q = RightArmFromJoints(robot.Joints());
+  EXPECT_NE(q, s.approach.back());
+  const Eigen::Vector3d tool =
+      worldmodel::BaseLinkPose(robot.truth().robot) *
+      worldmodel::RightArmToolPose(robot.truth().robot.torso_m, q).translation();
+  EXPECT_NEAR(tool.x(), kPreGrasp.x() + 0.05, 0.015);
+  EXPECT_TRUE(ObjectCentre(robot, "box0").isApprox(kBoxCentre, 1e-12));  // untouched
+  ASSERT_EQ(robot.fired_faults().size(), 1u);
+  EXPECT_EQ(robot.fired_faults()[0].kind, SimFault::kStop);
+  EXPECT_EQ(robot.path_steps(), 1);
+  // The next command starts where the arm is.
+  std::vector<ArmJoints> rest = {q, s.approach.back()};
+  EXPECT_EQ(robot.RunArm({ArmStep::Path("approach", rest)}).status, ArmStatus::kDone);
+}
+
+std::size_t NaNs(const worldmodel::PointCloud& c) {
+  std::size_t n = 0;
+  for (const auto& pt : c.points) n += pt.allFinite() ? 0 : 1;
+  return n;
+}
+
+TEST(SimulatedRobotFaultsTest, OneStereoFrameHasALargeHole) {
+  SimulatedRobotParams p = Small();
+  p.faults.stereo_hole_on_frame = 2;
+  p.faults.hole_area_fraction = 0.3;
+  p.faults.hole_u = 0.5;
+  p.faults.hole_v = 0.5;
+  SimulatedRobot robot(BoxScene(), p, 1);
+  const pipeline::SensorFrame a = robot.Sense();
+  EXPECT_TRUE(robot.fired_faults().empty());
+  const pipeline::SensorFrame b = robot.Sense();
+  const pipeline::SensorFrame c = robot.Sense();
+  const std::size_t pixels = std::size_t{a.stereo.width} * a.stereo.height;
+  // The centred rectangle of 30 % of the image (351 x 263 px) is NaN in frame 2 only.
+  const int w = a.stereo.width, h = a.stereo.height;
+  auto centre_nan = [&](const pipeline::SensorFrame& f) {
+    std::size_t n = 0, all = 0;
+    for (int v = h / 2 - 120; v < h / 2 + 120; ++v) {
+      for (int u = w / 2 - 160; u < w / 2 + 160; ++u, ++all) {
+        n += f.stereo.points[static_cast<std::size_t>(v) * w + u].allFinite() ? 0 : 1;
+      }
+    }
+    return static_cast<double>(n) / all;
+  };
+  EXPECT_DOUBLE_EQ(centre_nan(b), 1.0);
+  EXPECT_LT(centre_nan(a), 0.9);
+  EXPECT_LT(centre_nan(c), 0.9);
+  EXPECT_GE(NaNs(b.stereo), NaNs(a.stereo) + static_cast<std::size_t>(0.2 * pixels));
+  ASSERT_EQ(robot.fired_faults().size(), 1u);
+  EXPECT_EQ(robot.fired_faults()[0].kind, SimFault::kStereoHole);
+  EXPECT_EQ(robot.fired_faults()[0].count, 2);
+  EXPECT_EQ(robot.stereo_frames(), 3);
+}
+
+TEST(SimulatedRobotFaultsTest, OneLaserSweepNeverArrivesAndTheFrameSaysSo) {
+  SimulatedRobotParams p = Small();
+  p.faults.missing_sweep = 2;
+  SimulatedRobot robot(BoxScene(), p, 1);
+  const pipeline::SensorFrame a = robot.Scan();
+  EXPECT_TRUE(a.laser.has_value());
+  EXPECT_FALSE(a.laser_missing);
+  const pipeline::SensorFrame b = robot.Scan();
+  EXPECT_FALSE(b.laser.has_value());
+  EXPECT_TRUE(b.laser_missing);
+  EXPECT_GT(b.stereo.size(), 0u);  // the stereo frame still comes
+  const pipeline::SensorFrame c = robot.Scan();
+  EXPECT_TRUE(c.laser.has_value());
+  EXPECT_FALSE(c.laser_missing);
+  EXPECT_FALSE(robot.Sense().laser_missing);  // a sense never asks for a sweep
+  ASSERT_EQ(robot.fired_faults().size(), 1u);
+  EXPECT_EQ(robot.fired_faults()[0].kind, SimFault::kMissingSweep);
+  EXPECT_EQ(robot.fired_faults()[0].count, 2);
+  EXPECT_EQ(robot.laser_sweeps(), 3);
+}
+
+TEST(SimulatedRobotFaultsTest, NothingFiresWithoutASchedule) {
+  PickSetup s = MakePick();
+  SimulatedRobot robot(s.scene, Small(), 1);
+  robot.Scan();
+  const ArmResult r = robot.RunArm({ArmStep::Open("open"), ArmStep::Path("approach", s.approach),
+                                    ArmStep::Close(), ArmStep::Path("lift", s.lift)});
+  EXPECT_EQ(r.status, ArmStatus::kDone);
+  EXPECT_TRUE(r.holding);
+  EXPECT_TRUE(robot.fired_faults().empty());
+  SimulatedRobotParams bad = Small();
+  bad.faults.stop_fraction = 1.5;
+  EXPECT_THROW(SimulatedRobot(s.scene, bad, 1), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace pickplace::drivers::sim
