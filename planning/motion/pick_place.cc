@@ -205,6 +205,19 @@ ArmMotion PickPlacePlanner::PlanPickTier(const RobotState& current,
       RobotState holding = at;
       holding.held = Held(object, g);
       holding.gripper_opening_m = std::min(g.width_m, worldmodel::kGripperMaxOpening);
+      // Closed on the object, the fingers reach farther forward (lower, when pitched) than open:
+      // they must be clear there too, as setting the object down again will require, with the
+      // margin for an object narrower than perceived.
+      RobotState closed = holding;
+      closed.gripper_opening_m =
+          std::max(0.0, holding.gripper_opening_m - params_.closed_fingers_margin_m);
+      if (checker_.InCollision(closed, lift_q)) {
+        m.status = MotionStatus::kGoalInCollision;
+        m.reason = "grasp '" + g.name + "': the closed fingers touch " +
+                   DescribeContacts(checker_.Contacts(closed, lift_q));
+        m.log.push_back(m.reason);
+        continue;
+      }
       StraightLineResult lift =
           PlanStraightLine(ik_, checker_, holding, RetreatDirection(), lift_q, params_.depart);
       if (lift.status != MotionStatus::kSolved) {

@@ -32,6 +32,10 @@ struct PickPlaceParams {
   /// support surface (the table still collides): stray stereo points reach 2.5 cm above a table
   /// top, and a 1 cm voxel's centre lies up to half a voxel above its point.
   double noise_band_m = 0.035;
+  /// A grasp's fingers, closed on the object, must be clear of everything but it at its perceived
+  /// width less this much: an object perceived wider than it is closes the fingers farther, and
+  /// farther forward (lower, when pitched), which setting it down again must allow. Metres.
+  double closed_fingers_margin_m = 0.005;
   double placement_step_m = 0.02;
   /// Placements try the object as it stands, squared with the region, and squared then turned
   /// about the vertical by each of these.

@@ -64,6 +64,8 @@ struct Context {
   DomainParams params;
   DomainStats* stats = nullptr;
   DomainStats scratch;  // counted here when the caller passes none
+  /// HoldingFor's check: a place motion into the region from the held grasp (MakePickPlaceDomain).
+  std::shared_ptr<const HoldingForFluent::PlaceCheck> place_check;
 
   DomainStats& Stats() { return stats != nullptr ? *stats : scratch; }
 };
@@ -436,6 +438,31 @@ Suggestor PickMotionSuggestor(const std::shared_ptr<Context>& ctx, std::string o
   return s;
 }
 
+// The place of the held `object` into `target` from where the arm is (memoised per revision),
+// passing through no object of `protect`.
+motion::ArmMotion PlaceMotionInto(Context& ctx, const PickPlaceWorld& world,
+                                  const std::string& object, const worldmodel::Region& target,
+                                  const std::set<std::string>& protect) {
+  const std::string key = "place|" + object + "|" + target.name + "|" + SetText(protect);
+  return Memoised(ctx, world, key, "place " + object + " in " + target.name, [&] {
+    const motion::PickPlacePlanner& planner = PlannerOf(world, ctx);
+    const worldmodel::ObjectModel model = *HeldObjectModel(world);
+    std::vector<Eigen::Isometry3d> targets = planner.SuggestPlacements(model, target);
+    if (ctx.params.strict_in) {
+      targets.erase(std::remove_if(targets.begin(), targets.end(),
+                                   [&](const Eigen::Isometry3d& X) {
+                                     return !worldmodel::ContainedIn(MovedObject(model, X).shape(),
+                                                                     target.box);
+                                   }),
+                    targets.end());
+    }
+    return FromHere(world, planner, [&](const motion::RobotState& from) {
+      return planner.PlanPlace(from, targets, SupportUnder(world, target), protect,
+                               motion::Deadline::In(ctx.params.motion_time_limit_s));
+    });
+  });
+}
+
 // SuggestPlaceMotion for Place(X, R) (region fixed) or Ungrasp (region from the parking binding).
 Suggestor PlaceMotionSuggestor(const std::shared_ptr<Context>& ctx, std::string object,
                                std::optional<Zone> region, int from_level) {
@@ -452,26 +479,7 @@ Suggestor PlaceMotionSuggestor(const std::shared_ptr<Context>& ctx, std::string 
         region ? region->RegionIn(world) : q.earlier.Get<worldmodel::Region>(kParkingSuggestor);
     std::set<std::string> protect = ProtectedObjects(q.goal);
     protect.erase(object);
-    const std::string key = "place|" + object + "|" + target.name + "|" + SetText(protect);
-    const motion::ArmMotion m =
-        Memoised(*ctx, world, key, "place " + object + " in " + target.name, [&] {
-          const motion::PickPlacePlanner& planner = PlannerOf(world, *ctx);
-          const worldmodel::ObjectModel model = *HeldObjectModel(world);
-          std::vector<Eigen::Isometry3d> targets = planner.SuggestPlacements(model, target);
-
-          if (ctx->params.strict_in) {
-            targets.erase(std::remove_if(targets.begin(), targets.end(),
-                                         [&](const Eigen::Isometry3d& X) {
-                                           return !worldmodel::ContainedIn(
-                                               MovedObject(model, X).shape(), target.box);
-                                         }),
-                          targets.end());
-          }
-          return FromHere(world, planner, [&](const motion::RobotState& from) {
-            return planner.PlanPlace(from, targets, SupportUnder(world, target), protect,
-                                     motion::Deadline::In(ctx->params.motion_time_limit_s));
-          });
-        });
+    const motion::ArmMotion m = PlaceMotionInto(*ctx, world, object, target, protect);
     if (m.status != motion::MotionStatus::kSolved) return hpn::StreamOf({});
     const auto volume = PlaceMotionVolume(world, m);
     return hpn::StreamOf({Candidate{
@@ -631,10 +639,14 @@ hpn::OperatorSchema PlaceSchema(const std::shared_ptr<Context>& ctx) {
             };
             op.primitive = kPlacePrimitive;
             op.suggestors = {PlaceMotionSuggestor(ctx, x, r, 3)};
-            op.preconditions = [x, r](const LevelQuery& q) {
+            // Into a goal region: held in a grasp it can be set down there from.
+            const Fluent holding = ctx->params.regrasp_for_place && IsGoalRegion(world, r)
+                                       ? HoldingFor(x, r, ctx->place_check)
+                                       : Holding(x);
+            op.preconditions = [x, r, holding](const LevelQuery& q) {
               std::vector<Fluent> pre = {ScannedTable()};
               if (q.level >= 1) pre.push_back(ClearX(r, {x}));
-              if (q.level >= 2) pre.push_back(Holding(x));
+              if (q.level >= 2) pre.push_back(holding);
               if (q.level >= 3) pre.push_back(ClearX(Zone::Swept(BoundPlace(q)), {x}));
               // Level 4 (ours, like Pick's C4): the motion suggested again in the now, from where
               // the arm is after whatever level 3 put before the place.
@@ -649,10 +661,14 @@ hpn::OperatorSchema PlaceSchema(const std::shared_ptr<Context>& ctx) {
 hpn::OperatorSchema PickSchema(const std::shared_ptr<Context>& ctx) {
   return {"Pick", [ctx](const Fluent& fluent, const Goal&, const hpn::World& w) {
             std::vector<Operator> ops;
-            const auto* holding = fluent.As<HoldingFluent>();
-            if (holding == nullptr || holding->nothing()) return ops;
-            const std::string x = holding->object();
-            if (!ObjectFor(Pp(w), x)) return ops;
+            // Holding(X), or HoldingFor(X, R): the grasps that fit where X goes come first.
+            std::string x;
+            if (const auto* holding = fluent.As<HoldingFluent>()) {
+              if (!holding->nothing()) x = holding->object();
+            } else if (const auto* holding_for = fluent.As<HoldingForFluent>()) {
+              x = holding_for->object();
+            }
+            if (x.empty() || !ObjectFor(Pp(w), x)) return ops;
             Operator op;
             op.name = "Pick";
             op.args = {x};
@@ -845,6 +861,16 @@ hpn::Domain MakePickPlaceDomain(const DomainParams& params, DomainStats* stats) 
   auto ctx = std::make_shared<Context>();
   ctx->params = params;
   ctx->stats = stats;
+  // HoldingFor(X, R): a place of X into R from the held grasp, any movable object aside (the
+  // Clear of the place motion deals with those). A weak pointer: the check lives in the context.
+  std::weak_ptr<Context> weak = ctx;
+  ctx->place_check = std::make_shared<const HoldingForFluent::PlaceCheck>(
+      [weak](const PickPlaceWorld& world, const std::string& object, const Zone& region) {
+        const std::shared_ptr<Context> c = weak.lock();
+        if (c == nullptr) return true;
+        return PlaceMotionInto(*c, world, object, region.RegionIn(world), {}).status ==
+               motion::MotionStatus::kSolved;
+      });
   hpn::Domain domain;
   domain.schemas = {ScanSchema(ctx),   LookAtSchema(ctx), ConfirmPositionSchema(ctx),
                     PlaceKSchema(ctx), PlaceSchema(ctx),  PickSchema(ctx),

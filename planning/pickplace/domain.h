@@ -55,6 +55,10 @@ struct DomainParams {
   /// the current goal protects (the refinement goals do not name the top goal's regions).
   bool parking_avoids_goal_regions = true;
   ParkingParams parking;
+  /// Place into a goal region asks for HoldingFor(X, R) (a grasp X can be set down in R from)
+  /// rather than Holding(X), so that an object held in a grasp that cannot be placed there is put
+  /// down and picked again with another grasp instead of the same Place being replanned.
+  bool regrasp_for_place = true;
   /// Planning time of one pick or place motion (all tiers), seconds.
   double motion_time_limit_s = 5.0;
 };

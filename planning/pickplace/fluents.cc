@@ -317,6 +317,34 @@ bool HoldingFluent::Contradicts(const hpn::Fluent& other) const {
   return false;
 }
 
+HoldingForFluent::HoldingForFluent(std::string object, Zone region,
+                                   std::shared_ptr<const PlaceCheck> check)
+    : object_(std::move(object)), region_(std::move(region)), check_(std::move(check)) {}
+
+std::string HoldingForFluent::Name() const {
+  return "HoldingFor(" + object_ + ", " + region_.name() + ")";
+}
+
+bool HoldingForFluent::Holds(const hpn::World& world) const {
+  const PickPlaceWorld& w = Pp(world);
+  if (HeldId(w) != object_) return false;
+  return check_ == nullptr || (*check_)(w, object_, region_);
+}
+
+bool HoldingForFluent::Entails(const hpn::Fluent& other) const {
+  const auto* holding = other.As<HoldingFluent>();
+  return holding != nullptr && holding->object() == object_;
+}
+
+bool HoldingForFluent::Contradicts(const hpn::Fluent& other) const {
+  if (const auto* holding = other.As<HoldingFluent>()) return holding->object() != object_;
+  if (const auto* holding = other.As<HoldingForFluent>()) return holding->object_ != object_;
+  if (const auto* overlaps = other.As<OverlapsFluent>()) return overlaps->object() == object_;
+  if (const auto* in = other.As<InFluent>()) return in->object() == object_;
+  if (const auto* kin = other.As<KInFluent>()) return kin->object() == object_;
+  return false;
+}
+
 std::string ClearXFluent::Name() const {
   return "ClearX(" + zone_.name() + ", " + SetText(exceptions_) + ")";
 }
@@ -381,6 +409,10 @@ hpn::Fluent KIn(const std::string& object, Zone region, bool strict) {
   return hpn::Fluent::Make<KInFluent>(object, std::move(region), strict);
 }
 hpn::Fluent Holding(const std::string& object) { return hpn::Fluent::Make<HoldingFluent>(object); }
+hpn::Fluent HoldingFor(const std::string& object, Zone region,
+                       std::shared_ptr<const HoldingForFluent::PlaceCheck> check) {
+  return hpn::Fluent::Make<HoldingForFluent>(object, std::move(region), std::move(check));
+}
 hpn::Fluent ClearX(Zone zone, std::set<std::string> exceptions) {
   return hpn::Fluent::Make<ClearXFluent>(std::move(zone), std::move(exceptions));
 }
@@ -404,6 +436,7 @@ std::string ObjectOf(const hpn::Fluent& fluent) {
   if (const auto* f = fluent.As<LookedAtFluent>()) return f->object();
   if (const auto* f = fluent.As<LookingAtFluent>()) return f->object();
   if (const auto* f = fluent.As<HoldingFluent>()) return f->nothing() ? std::string() : f->object();
+  if (const auto* f = fluent.As<HoldingForFluent>()) return f->object();
   if (const auto* f = fluent.As<hpn::NotFluent>()) {
     if (f->inner().As<OverlapsFluent>() != nullptr) return ObjectOf(f->inner());
   }

@@ -10,6 +10,7 @@
 // moves with the arm); a region is a named region of the world, a region carried by the fluent (a
 // parking space) or the swept volume of a pick or place motion.
 
+#include <functional>
 #include <memory>
 #include <set>
 #include <string>
@@ -210,6 +211,31 @@ class HoldingFluent : public hpn::FluentBase {
   std::string object_;
 };
 
+/// HoldingFor(X, R): holding X in a grasp from which X can be set down in R, as the domain's check
+/// says (a place motion into R exists, movable objects aside). It entails Holding(X) and
+/// contradicts what Holding(X) contradicts (In, KIn and Overlaps of X, another Holding). Place into
+/// a goal region asks for it rather than for Holding(X): an object picked in a grasp that cannot
+/// set it down there is then put down and picked again (Ungrasp, Pick) instead of the same Place
+/// being replanned. Without a check it holds as Holding(X) does.
+class HoldingForFluent : public hpn::FluentBase {
+ public:
+  /// True when the held object can be set down in `region` from the grasp it is held in.
+  using PlaceCheck = std::function<bool(const PickPlaceWorld& world, const std::string& object,
+                                        const Zone& region)>;
+  HoldingForFluent(std::string object, Zone region, std::shared_ptr<const PlaceCheck> check);
+  const std::string& object() const { return object_; }
+  const Zone& region() const { return region_; }
+  std::string Name() const override;
+  bool Holds(const hpn::World& world) const override;
+  bool Entails(const hpn::Fluent& other) const override;
+  bool Contradicts(const hpn::Fluent& other) const override;
+
+ private:
+  std::string object_;
+  Zone region_;
+  std::shared_ptr<const PlaceCheck> check_;
+};
+
 /// ClearX(R, {exceptions}): no movable object but the exceptions (and the held one) overlaps R.
 /// ClearX(R, E) entails ClearX(R, E') for E a subset of E', and ¬Overlaps(o, R) for o not in E;
 /// it contradicts In, KIn and Overlaps of any o not in E over R.
@@ -257,6 +283,8 @@ hpn::Fluent KIn(const std::string& object, const std::string& region, bool stric
 hpn::Fluent KIn(const std::string& object, Zone region, bool strict = false);
 /// Holding(X); Holding(kNothing) for the empty hand.
 hpn::Fluent Holding(const std::string& object);
+hpn::Fluent HoldingFor(const std::string& object, Zone region,
+                       std::shared_ptr<const HoldingForFluent::PlaceCheck> check);
 hpn::Fluent ClearX(Zone zone, std::set<std::string> exceptions);
 hpn::Fluent ClearX(const std::string& region, std::set<std::string> exceptions);
 hpn::Fluent Overlaps(const std::string& object, Zone zone);

@@ -95,8 +95,9 @@ TEST(OperatorsTest, PlaceByLevel) {
   EXPECT_EQ(place.suggestors[0].from_level, 3);
   EXPECT_EQ(Pre(place, *w, 0), S({"ScannedTable"}));
   EXPECT_EQ(Pre(place, *w, 1), S({"ScannedTable", "ClearX(loc_back, {thing1})"}));
+  // Into a goal region: held in a grasp the box can be set down there from.
   EXPECT_EQ(Pre(place, *w, 2),
-            S({"ScannedTable", "ClearX(loc_back, {thing1})", "Holding(thing1)"}));
+            S({"ScannedTable", "ClearX(loc_back, {thing1})", "HoldingFor(thing1, loc_back)"}));
 
   // Levels 3 and 4 with a real place motion: hold the box (picked), place it in park_a.
   const motion::ArmMotion pick = w->planner().PlanPick(w->robot().arm, "thing1");
@@ -115,10 +116,11 @@ TEST(OperatorsTest, PlaceByLevel) {
   hpn::Bindings b;
   b.Add(kPlaceMotionSuggestor, hpn::Candidate{"m", 0.0, m});
   const std::string id = PlaceMotionVolume(*holding, m)->id;
-  EXPECT_EQ(Pre(place, *holding, 3, b), S({"ScannedTable", "ClearX(loc_back, {thing1})",
-                                           "Holding(thing1)", "ClearX(" + id + ", {thing1})"}));
+  EXPECT_EQ(Pre(place, *holding, 3, b),
+            S({"ScannedTable", "ClearX(loc_back, {thing1})", "HoldingFor(thing1, loc_back)",
+               "ClearX(" + id + ", {thing1})"}));
   EXPECT_EQ(Pre(place, *holding, 4, b),
-            S({"ScannedTable", "ClearX(loc_back, {thing1})", "Holding(thing1)",
+            S({"ScannedTable", "ClearX(loc_back, {thing1})", "HoldingFor(thing1, loc_back)",
                "ClearX(" + id + ", {thing1})", "ArmAtStartOf(" + id + ")"}));
 }
 
