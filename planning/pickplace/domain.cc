@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <ctime>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -507,6 +508,33 @@ Suggestor ParkingSuggestor(const std::shared_ptr<Context>& ctx, std::string obje
     for (const Zone& z : avoid) avoided += (avoided.empty() ? "" : ", ") + z.name();
     auto generator =
         std::make_shared<ParkingSpaceGenerator>(world, *model, avoid, ctx->params.parking, first);
+    // Parked on the way somewhere (the goal's ClearX(R, {X})): only where X can be picked up again
+    // in a grasp that fits R. GraspFits depends on the grasp relative to the object only, so it
+    // is remembered by that.
+    const std::vector<worldmodel::Region> destinations = Destinations(world, q.goal, object);
+    if (ctx->params.parking_needs_fitting_grasp && !destinations.empty()) {
+      const motion::PickPlacePlanner& planner = PlannerOf(world, *ctx);
+      auto known = std::make_shared<std::map<std::string, bool>>();
+      generator->RequireFittingGrasp(
+          [ctx, &world, &planner, destinations, known](const worldmodel::ObjectModel& moved,
+                                                       const motion::Grasp& g) {
+            const Eigen::Matrix4d X = g.X_tool_object.matrix();
+            std::string key;
+            for (int i = 0; i < 12; ++i) {
+              key += std::to_string(std::lround(X(i % 3, i / 3) * 1e4)) + ",";
+            }
+            const auto it = known->find(key);
+            if (it != known->end()) return it->second;
+            const double t0 = CpuNow();
+            bool fits = true;
+            for (const auto& region : destinations) {
+              fits = fits && GraspFits(world, planner, moved, g, region);
+            }
+            ctx->Stats().grasp_fit_cpu_s += CpuNow() - t0;
+            (*known)[key] = fits;
+            return fits;
+          });
+    }
     const std::string what = "park " + object + " (revision " + std::to_string(world.revision()) +
                              ", avoiding " + avoided + ")";
     return [ctx, generator, what]() -> std::optional<Candidate> {
@@ -523,6 +551,7 @@ Suggestor ParkingSuggestor(const std::shared_ptr<Context>& ctx, std::string obje
       stats.parking_rejected.no_headroom += r1.no_headroom - r0.no_headroom;
       stats.parking_rejected.in_avoided_zone += r1.in_avoided_zone - r0.in_avoided_zone;
       stats.parking_rejected.unreachable += r1.unreachable - r0.unreachable;
+      stats.parking_rejected.no_fitting_grasp += r1.no_fitting_grasp - r0.no_fitting_grasp;
       stats.log.push_back(what + ": " + (spot ? spot->name : std::string("none")) + " after " +
                           std::to_string(generator->examined()) + " spots");
       if (!spot) return std::nullopt;

@@ -59,6 +59,9 @@ struct DomainParams {
   /// rather than Holding(X), so that an object held in a grasp that cannot be placed there is put
   /// down and picked again with another grasp instead of the same Place being replanned.
   bool regrasp_for_place = true;
+  /// An object parked on its way to a region (the goal's ClearX(R, {X})) is parked only where a
+  /// forward grasp that fits R reaches it (ParkingSpaceGenerator::RequireFittingGrasp).
+  bool parking_needs_fitting_grasp = true;
   /// Planning time of one pick or place motion (all tiers), seconds.
   double motion_time_limit_s = 5.0;
 };

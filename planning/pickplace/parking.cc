@@ -193,6 +193,7 @@ std::optional<worldmodel::Region> ParkingSpaceGenerator::Passes(const Spot& spot
   rejected_.no_headroom += why.no_headroom;
   rejected_.in_avoided_zone += why.in_avoided_zone;
   rejected_.unreachable += why.unreachable;
+  rejected_.no_fitting_grasp += why.no_fitting_grasp;
   return std::nullopt;
 }
 
@@ -302,33 +303,7 @@ std::optional<worldmodel::Region> ParkingSpaceGenerator::PassesAt(const Spot& sp
     return std::nullopt;
   }
   const motion::PickPlacePlanner& planner = world_.planner();
-  // The tool poses to try: the held grasp carried to the spot; else the forward grasps of the
-  // object there, those whose yaw is nearest the tool's yaw after the turn first.
-  std::vector<Eigen::Isometry3d> tools;
   const auto& arm = world_.robot().arm;
-  if (held) {
-    const Eigen::Isometry3d X_object_tool =
-        motion::ObjectPose(object_).inverse() * worldmodel::RightArmToolPose(arm.torso_m, arm.q);
-    tools.push_back(X * X_object_tool);
-  } else {
-    std::vector<motion::Grasp> grasps =
-        motion::SuggestGrasps(moved, world_.model(), world_.motion_params().grasps);
-    grasps.erase(std::remove_if(grasps.begin(), grasps.end(),
-                                [](const motion::Grasp& g) { return g.name.rfind("forward", 0); }),
-                 grasps.end());
-    const double want = tool_yaw_now_ + turn;
-    const auto off = [want](const motion::Grasp& g) {
-      return std::abs(std::remainder(worldmodel::YawOf(g.X_base_tool) - want, 2 * M_PI));
-    };
-    std::stable_sort(grasps.begin(), grasps.end(),
-                     [&](const motion::Grasp& a, const motion::Grasp& b) {
-                       return off(a) + 0.1 * a.cost < off(b) + 0.1 * b.cost;
-                     });
-    for (const auto& g : grasps) {
-      if (static_cast<int>(tools.size()) >= params_.reach_grasps) break;
-      tools.push_back(g.X_base_tool);
-    }
-  }
   motion::CollisionQuery query;
   query.arm.ignore_objects = ignore;
   query.arm.ignore_stereo_points = true;
@@ -336,18 +311,57 @@ std::optional<worldmodel::Region> ParkingSpaceGenerator::PassesAt(const Spot& sp
   state.held.reset();
   state.gripper_opening_m = worldmodel::kGripperMaxOpening;
   const double back = world_.motion_params().approach.min_length_m;
-  for (const Eigen::Isometry3d& X_tool : tools) {
+  // A free IK solution at the tool pose and one at the start of its approach.
+  const auto reaches = [&](const Eigen::Isometry3d& X_tool) {
     Eigen::Isometry3d X_pre = X_tool;
     X_pre.translation() -= back * motion::ApproachDirection();
-    if (!planner.ik().SolveNearest(state.torso_m, X_pre, arm.q)) continue;
+    if (!planner.ik().SolveNearest(state.torso_m, X_pre, arm.q)) return false;
     int solutions = 0;
     for (const auto& q : planner.ik().Solve(state.torso_m, X_tool)) {
       if (solutions++ >= params_.reach_ik_solutions) break;
       state.q = q;
-      if (!planner.checker().InCollision(state, query)) return region;
+      if (!planner.checker().InCollision(state, query)) return true;
     }
+    return false;
+  };
+  // Held: the held grasp carried to the spot must reach it (to set the object down).
+  if (held) {
+    const Eigen::Isometry3d X_object_tool =
+        motion::ObjectPose(object_).inverse() * worldmodel::RightArmToolPose(arm.torso_m, arm.q);
+    if (!reaches(X * X_object_tool)) {
+      ++why.unreachable;
+      return std::nullopt;
+    }
+    if (!fit_) return region;
   }
-  ++why.unreachable;
+  // The forward grasps of the object there, those whose yaw is nearest the tool's yaw after the
+  // turn first; with a fit required, only those that fit where the object goes next (to pick it
+  // up again, when held).
+  std::vector<motion::Grasp> grasps =
+      motion::SuggestGrasps(moved, world_.model(), world_.motion_params().grasps);
+  grasps.erase(std::remove_if(grasps.begin(), grasps.end(),
+                              [](const motion::Grasp& g) { return g.name.rfind("forward", 0); }),
+               grasps.end());
+  const double want = tool_yaw_now_ + turn;
+  const auto off = [want](const motion::Grasp& g) {
+    return std::abs(std::remainder(worldmodel::YawOf(g.X_base_tool) - want, 2 * M_PI));
+  };
+  std::stable_sort(grasps.begin(), grasps.end(),
+                   [&](const motion::Grasp& a, const motion::Grasp& b) {
+                     return off(a) + 0.1 * a.cost < off(b) + 0.1 * b.cost;
+                   });
+  int tried = 0;
+  for (const auto& g : grasps) {
+    if (tried >= params_.reach_grasps) break;
+    if (fit_ && !fit_(moved, g)) continue;
+    ++tried;
+    if (reaches(g.X_base_tool)) return region;
+  }
+  if (fit_ && tried == 0) {
+    ++why.no_fitting_grasp;
+  } else {
+    ++why.unreachable;
+  }
   return std::nullopt;
 }
 

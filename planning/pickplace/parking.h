@@ -2,6 +2,7 @@
 
 // SuggestParkingSpace's geometry: where an object can be set down out of the way.
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -90,16 +91,26 @@ class ParkingSpaceGenerator {
   /// The next parking space, or nullopt when the spots are exhausted or max_candidates were given.
   std::optional<worldmodel::Region> Next();
 
+  /// True when, picked in `grasp` where it stands as `object`, the object can be set down where
+  /// it goes next.
+  using GraspFit =
+      std::function<bool(const worldmodel::ObjectModel& object, const motion::Grasp& grasp)>;
+  /// Only spots from which a forward grasp that `fit` accepts reaches the object (as well as the
+  /// held grasp, while holding): a parked object must be picked up again in a grasp it can be put
+  /// where it goes (deep under a shelf, a steep grasp has no approach). Call before Next.
+  void RequireFittingGrasp(GraspFit fit) { fit_ = std::move(fit); }
+
   /// Spots looked at so far (passing or not).
   int examined() const { return examined_; }
 
   /// Why the spots looked at so far were turned down.
   struct Rejections {
-    int off_table = 0;        ///< not inside the table top (with clearance from its edges)
-    int occupied = 0;         ///< something in the collision map there (with clearance)
-    int no_headroom = 0;      ///< something above it
-    int in_avoided_zone = 0;  ///< overlaps a zone to avoid
-    int unreachable = 0;      ///< no forward grasp there the arm reaches
+    int off_table = 0;         ///< not inside the table top (with clearance from its edges)
+    int occupied = 0;          ///< something in the collision map there (with clearance)
+    int no_headroom = 0;       ///< something above it
+    int in_avoided_zone = 0;   ///< overlaps a zone to avoid
+    int unreachable = 0;       ///< no forward grasp there the arm reaches
+    int no_fitting_grasp = 0;  ///< reached only by grasps unfit for where the object goes next
   };
   const Rejections& rejected() const { return rejected_; }
 
@@ -125,6 +136,7 @@ class ParkingSpaceGenerator {
   /// The tool's yaw in base_link now (held), or as a forward grasp will take the object where it
   /// stands (face-aligned, nearest straight ahead: how objects come out of the cabinet).
   double tool_yaw_now_ = 0.0;
+  GraspFit fit_;
   std::vector<Spot> spots_;
   std::size_t next_ = 0;
   int given_ = 0;

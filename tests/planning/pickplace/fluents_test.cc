@@ -98,6 +98,43 @@ TEST(FluentsTest, HoldingReadsTheHand) {
   EXPECT_TRUE(ClearX("loc_front", {}).Holds(*holding));
 }
 
+// HoldingFor(X, R): held, and the domain's check says X can be set down in R from the grasp.
+TEST(FluentsTest, HoldingForIsHoldingAndTheCheck) {
+  const auto scene = SwapScene();
+  auto empty = MakeWorld(scene);
+  RobotKnowledge r = empty->robot();
+  r.arm.held = motion::HeldObject{"thing1", empty->model().FindObject("thing1")->shape()};
+  const auto holding = MakeWorld(scene, {}, r);
+  auto placeable = std::make_shared<bool>(true);
+  std::vector<std::string> asked;
+  const auto check = std::make_shared<const HoldingForFluent::PlaceCheck>(
+      [&, placeable](const PickPlaceWorld&, const std::string& object, const Zone& region) {
+        asked.push_back(object + " " + region.name());
+        return *placeable;
+      });
+  const hpn::Fluent f = HoldingFor("thing1", Zone::Named("loc_back"), check);
+  EXPECT_EQ(f.Name(), "HoldingFor(thing1, loc_back)");
+  EXPECT_FALSE(f.Holds(*empty)) << "nothing held";
+  EXPECT_TRUE(asked.empty()) << "the check is not asked when X is not held";
+  EXPECT_TRUE(f.Holds(*holding));
+  EXPECT_EQ(asked, std::vector<std::string>{"thing1 loc_back"});
+  *placeable = false;
+  EXPECT_FALSE(f.Holds(*holding)) << "held in a grasp it cannot be set down from";
+  EXPECT_FALSE(HoldingFor("thing0", Zone::Named("loc_back"), check).Holds(*holding));
+  EXPECT_TRUE(HoldingFor("thing1", Zone::Named("loc_back"), nullptr).Holds(*holding));
+  // It entails Holding(X), and contradicts what Holding(X) contradicts.
+  EXPECT_TRUE(f.Entails(Holding("thing1")));
+  EXPECT_FALSE(Holding("thing1").Entails(f));
+  EXPECT_TRUE(f.Contradicts(Holding(kNothing)));
+  EXPECT_TRUE(f.Contradicts(Holding("thing0")));
+  EXPECT_TRUE(f.Contradicts(HoldingFor("thing0", Zone::Named("loc_front"), check)));
+  EXPECT_TRUE(f.Contradicts(In("thing1", "loc_front")));
+  EXPECT_TRUE(f.Contradicts(KIn("thing1", "loc_back")));
+  EXPECT_TRUE(f.Contradicts(Overlaps("thing1", "loc_back")));
+  EXPECT_FALSE(f.Contradicts(Holding("thing1")));
+  EXPECT_FALSE(f.Contradicts(In("thing0", "loc_front")));
+}
+
 TEST(FluentsTest, EntailsAndContradicts) {
   // ClearX(R, {a, b}) entails ClearX(R, {a, b, c}), not the other way round.
   EXPECT_TRUE(ClearX("r", {"a", "b"}).Entails(ClearX("r", {"a", "b", "c"})));

@@ -123,5 +123,59 @@ TEST(ParkingTest, ProtectedRegionsAndPutBackFirst) {
   EXPECT_THROW(ParkingSpaceGenerator(tableless, box, {}), std::invalid_argument);
 }
 
+// With a fit required, a spot passes only when a forward grasp the fit accepts reaches the object
+// there; no accepted grasp at all rejects every spot, and says so.
+TEST(ParkingTest, RequireFittingGraspKeepsOnlySpotsReachedByAFittingGrasp) {
+  const auto w = MakeWorld(SwapScene());
+  const worldmodel::ObjectModel& box = *w->model().FindObject("thing1");
+  const std::vector<Zone> avoid = {Zone::Named("loc_back"), Zone::Named("loc_front")};
+  ParkingParams params;
+
+  ParkingSpaceGenerator none(*w, box, avoid, params);
+  int asked = 0;
+  none.RequireFittingGrasp([&](const worldmodel::ObjectModel&, const motion::Grasp&) {
+    ++asked;
+    return false;
+  });
+  EXPECT_FALSE(none.Next().has_value());
+  EXPECT_GT(asked, 0);
+  EXPECT_GT(none.rejected().no_fitting_grasp, 0);
+  EXPECT_EQ(none.rejected().unreachable, 0) << "no grasp was tried, so none failed to reach";
+
+  // Only the flattest forward grasps fit: every spot offered is reached by one of them.
+  const auto flat = [](const motion::Grasp& g) {
+    return g.name.rfind("forward pitch0.15", 0) == 0;
+  };
+  ParkingSpaceGenerator some(*w, box, avoid, params);
+  some.RequireFittingGrasp(
+      [&](const worldmodel::ObjectModel&, const motion::Grasp& g) { return flat(g); });
+  int offered = 0;
+  while (auto spot = some.Next()) {
+    ++offered;
+    const worldmodel::TableModel& table = *w->model().table;
+    Eigen::Isometry3d X = motion::ObjectPose(box);
+    const double turn = worldmodel::YawOf(spot->box.pose()) - worldmodel::YawOf(box.box.pose());
+    X.linear() = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()).toRotationMatrix() * X.linear();
+    X.translation().head<2>() = spot->box.center().head<2>();
+    X.translation().z() += table.height_m - (box.box.center().z() - box.box.half_extents().z());
+    const worldmodel::ObjectModel at = MovedObject(box, X);
+    motion::CollisionQuery q;
+    q.arm.ignore_objects = {box.id};
+    q.arm.ignore_stereo_points = true;
+    motion::RobotState s = w->robot().arm;
+    s.gripper_opening_m = worldmodel::kGripperMaxOpening;
+    bool reached = false;
+    for (const auto& g : motion::SuggestGrasps(at, w->model())) {
+      if (!flat(g)) continue;
+      for (const auto& sol : w->planner().ik().Solve(s.torso_m, g.X_base_tool)) {
+        s.q = sol;
+        reached = reached || !w->planner().checker().InCollision(s, q);
+      }
+    }
+    EXPECT_TRUE(reached) << spot->name;
+  }
+  EXPECT_GT(offered, 0);
+}
+
 }  // namespace
 }  // namespace pickplace::planning::pickplace
