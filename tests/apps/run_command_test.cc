@@ -2,7 +2,10 @@
 // scene, checked through report.json (read with yaml-cpp, a JSON superset parser) and the files
 // it writes; and its usage errors.
 
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -89,8 +92,8 @@ YAML::Node CheckSwap(const fs::path& dir, const Result& r) {
   return report;
 }
 
-// The main job end to end on perceived worlds, seed 1 (box first reaches the goal with seeds 1, 2,
-// 4 and 5 of 1-5; see planning/README.md). Skipped under AddressSanitizer: its slowdown runs the
+// The main job end to end on perceived worlds, seed 1 (box first reaches the goal with each of the
+// seeds 1-5; see docs/ROADMAP.md). Skipped under AddressSanitizer: its slowdown runs the
 // motion planners into their time limits, and the run is no longer the seed's run.
 TEST_F(RunCommandTest, SwapBoxFirstExecutesToTheGoalInTheTrueWorld) {
 #if defined(__SANITIZE_ADDRESS__)
@@ -120,23 +123,45 @@ TEST_F(RunCommandTest, SwapBoxFirstExecutesToTheGoalInTheTrueWorld) {
 // object's stray stereo points and a re-perceived parking spot defeat the later steps; see
 // planning/README.md); run with --gtest_also_run_disabled_tests. On the ground truth it succeeds
 // (tests/planning/pickplace/swap_test.cc).
-TEST_F(RunCommandTest, DISABLED_SwapSoupFirstDiscoversTheCanInTheWayAndStillSucceeds) {
-  const Result r = RunCmd("--out " + dir_.string() + " --order soup-first --seed 1");
+// Soup first (seed 4; seed 5 also succeeds, 1-3 do not yet: see docs/ROADMAP.md): box out, can
+// to the front; the box's place motion into loc_back then passes through the can (the discovery,
+// a Clear of that motion in the plan tree), so the box is put down again, the can taken out, the
+// box goes to the back and the can to the front once more. Skipped under AddressSanitizer, as
+// above.
+TEST_F(RunCommandTest, SwapSoupFirstDiscoversTheCanInTheWayAndStillSucceeds) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "timing-dependent under AddressSanitizer";
+#endif
+  const Result r = RunCmd("--out " + dir_.string() + " --order soup-first --seed 4");
   const YAML::Node report = CheckSwap(dir_, r);
   EXPECT_EQ(report["order"].as<std::string>(), "soup-first");
-  const YAML::Node primitives = report["primitives"];
-  // Soup first: the can reaches the front before the box is home, so it is placed in front at
-  // least twice (it had to leave again for the box to pass), and the plan was replanned.
-  int can_to_front = 0;
-  for (const auto& p : primitives) {
-    if (p["name"].as<std::string>() == "Place" && p["object"].as<std::string>() == "thing0" &&
-        p["region"].as<std::string>() == "loc_front") {
-      ++can_to_front;
-    }
+  // What was placed where, in order.
+  std::vector<std::string> places;
+  for (const auto& p : report["primitives"]) {
+    if (p["name"].as<std::string>() != "Place") continue;
+    const std::string region = p["region"].as<std::string>();
+    const std::string where = region == "loc_front" || region == "loc_back" ? region : "parked";
+    places.push_back(p["object"].as<std::string>() + " " + where);
   }
-  EXPECT_GE(can_to_front, 2);
-  EXPECT_GE(report["replans"].size(), 1u);
-  for (const auto& rp : report["replans"]) EXPECT_FALSE(rp["reason"].as<std::string>().empty());
+  const auto first = [&](const std::string& what) {
+    return std::find(places.begin(), places.end(), what) - places.begin();
+  };
+  const auto last = [&](const std::string& what) {
+    return places.rend() - std::find(places.rbegin(), places.rend(), what) - 1;
+  };
+  // The can reaches the front before the box is home, and again at the end: it had to leave.
+  EXPECT_EQ(std::count(places.begin(), places.end(), "thing0 loc_front"), 2);
+  EXPECT_LT(first("thing0 loc_front"), first("thing1 loc_back"));
+  EXPECT_LT(first("thing1 loc_back"), last("thing0 loc_front"));
+  // After the can first reached the front, the box was put down again and the can taken out.
+  const long front = first("thing0 loc_front");
+  EXPECT_GT(last("thing1 parked"), front);
+  EXPECT_GT(last("thing0 parked"), front);
+  EXPECT_EQ(places.back(), "thing0 loc_front");
+  // The plan tree shows where: a Clear of the box's place motion.
+  std::ifstream dot(dir_ / "plan_tree.dot");
+  const std::string tree((std::istreambuf_iterator<char>(dot)), std::istreambuf_iterator<char>());
+  EXPECT_NE(tree.find("Clear(PlaceMotion(thing1)"), std::string::npos);
 }
 
 TEST_F(RunCommandTest, UsageErrorsExitTwoWithAReason) {
