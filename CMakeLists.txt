@@ -56,6 +56,19 @@ if(PICKPLACE_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# ThreadSanitizer (scripts/test.sh --tsan): the threaded code (the live and sim nodes, the
+# simulated stereo camera's workers) and its tests. TSan and ASan cannot share a process.
+option(PICKPLACE_TSAN "Build with ThreadSanitizer" OFF)
+if(PICKPLACE_TSAN)
+  if(PICKPLACE_SANITIZE OR PICKPLACE_FUZZ)
+    message(FATAL_ERROR "PICKPLACE_TSAN cannot be combined with PICKPLACE_SANITIZE or "
+                        "PICKPLACE_FUZZ (ThreadSanitizer and AddressSanitizer exclude each "
+                        "other): configure a separate build dir with only PICKPLACE_TSAN=ON")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
+
 # Where the shipped scenes and recordings live, for the app's defaults and for tests.
 set(PICKPLACE_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 

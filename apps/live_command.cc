@@ -48,6 +48,10 @@ int RunLive(const std::vector<std::string>& args) {
   p.AddFlag("execute", "send planned primitives to the controllers (default: only publish them)");
   p.AddOption("max-replans", "N", "replans allowed while executing a goal", "5");
   p.AddOption("seed", "N", "seed of the motion planner", "1");
+  p.AddOption("time-scale", "F",
+              "multiply the motion planners' time limits and the waits for controllers and "
+              "fresh sensor data by F (for slow builds such as the sanitizers)",
+              "1");
   p.AddFlag("quiet", "print nothing but errors");
   p.Parse(rest);
   if (p.help_requested()) {
@@ -62,6 +66,12 @@ int RunLive(const std::vector<std::string>& args) {
   options.max_updates = p.GetUint("max-updates");
   options.quiet = p.Flag("quiet");
   options.execute = p.Flag("execute");
+  const double time_scale = p.GetDouble("time-scale");
+  if (!(time_scale >= 1.0 && time_scale <= 1000.0)) {
+    throw UsageError("--time-scale must be between 1 and 1000");
+  }
+  options.command_timeout_s *= time_scale;
+  options.sensor_timeout_s *= time_scale;
 
   LivePlanningOptions planning;
   planning.regions_base = worldmodel::RegionsInBase(worldmodel::LoadScene(p.Get("scene")));
@@ -69,6 +79,7 @@ int RunLive(const std::vector<std::string>& args) {
   planning.runner.perception.collision_map.laser_known_margin_m = 0.047;
   planning.motion.move.seed = static_cast<unsigned>(p.GetUint("seed"));
   planning.max_replans = static_cast<int>(p.GetUint("max-replans"));
+  planning.time_scale = time_scale;
 
   drivers::ros1::LiveNodeHooks hooks;
   const std::string source = "ros:" + drivers::ros1::NodeName();
@@ -76,7 +87,7 @@ int RunLive(const std::vector<std::string>& args) {
   hooks.dump = [source](const pipeline::PerceptionResult& r, const worldmodel::PointCloud& stereo,
                         const std::string& dir) { WriteWorldOutputs(r, stereo, source, dir); };
   hooks.plan_goal = [planning](drivers::ros1::LivePlanRequest& request) {
-    PlanLiveGoal(request, planning);
+    return PlanLiveGoal(request, planning);
   };
 
   const drivers::ros1::LiveNodeStats s = drivers::ros1::RunLiveNode(options, hooks);

@@ -60,29 +60,32 @@ class PreviewExecutor : public hpn::Executor {
 
 }  // namespace
 
-void PlanLiveGoal(drivers::ros1::LivePlanRequest& request, const LivePlanningOptions& options) {
+std::string PlanLiveGoal(drivers::ros1::LivePlanRequest& request,
+                         const LivePlanningOptions& options) {
   const std::string quoted = "'" + request.goal + "'";
   std::vector<hpn::Fluent> fluents;
   try {
     fluents = pp::ParseGoalFluents(request.goal);
   } catch (const std::invalid_argument& e) {
-    request.publish_status(std::string("bad goal: ") + e.what());
-    return;
+    return std::string("bad goal: ") + e.what();
   }
   const hpn::Goal goal(fluents);
   const bool execute = request.robot.executes();
-  RobotExecutor executor(request.robot, options.regions_base, options.runner, options.motion);
+  planning::motion::PickPlaceParams motion = options.motion;
+  motion.move.max_time_s *= options.time_scale;
+  motion.move.simplify_time_s *= options.time_scale;
+  RobotExecutor executor(request.robot, options.regions_base, options.runner, motion);
   executor.Start();
   try {
     pp::ValidateGoal(goal, executor.world());
   } catch (const std::invalid_argument& e) {
-    request.publish_status(std::string("bad goal: ") + e.what());
-    return;
+    return std::string("bad goal: ") + e.what();
   }
   request.publish_status("planning " + quoted + (execute ? " (executing)" : " (preview)"));
 
   pp::DomainParams domain_params;
   domain_params.placement_order = pp::PlacementOrder(fluents, pp::GoalOrder::kAsWritten);
+  domain_params.motion_time_limit_s *= options.time_scale;
   const hpn::Domain domain = pp::MakePickPlaceDomain(domain_params);
   hpn::HpnParams hpn_params;
   hpn_params.max_replans = execute ? options.max_replans : 0;
@@ -107,21 +110,17 @@ void PlanLiveGoal(drivers::ros1::LivePlanRequest& request, const LivePlanningOpt
     const bool holds = goal.Holds(executor.world());
     const std::string n = std::to_string(result.executed.size()) + " primitives";
     if (result.success && holds) {
-      request.publish_status("done: " + quoted + " holds in the perceived world (" + n + ")");
-    } else {
-      request.publish_status("failed: " + quoted + (result.success ? "" : ": " + why) + "; " +
-                             (holds ? "it holds" : "it does not hold") +
-                             " in the perceived world (" + n + ")");
+      return "done: " + quoted + " holds in the perceived world (" + n + ")";
     }
-  } else if (!preview.previewed().empty()) {
-    request.publish_status("planned: " + quoted + ": next primitive " + preview.previewed() +
-                           " published on /pickplace/planned_trajectory, not executed (no "
-                           "--execute)");
-  } else if (result.success) {
-    request.publish_status("planned: " + quoted + " holds already (nothing to execute)");
-  } else {
-    request.publish_status("no plan: " + quoted + ": " + why);
+    return "failed: " + quoted + (result.success ? "" : ": " + why) + "; " +
+           (holds ? "it holds" : "it does not hold") + " in the perceived world (" + n + ")";
   }
+  if (!preview.previewed().empty()) {
+    return "planned: " + quoted + ": next primitive " + preview.previewed() +
+           " published on /pickplace/planned_trajectory, not executed (no --execute)";
+  }
+  if (result.success) return "planned: " + quoted + " holds already (nothing to execute)";
+  return "no plan: " + quoted + ": " + why;
 }
 
 }  // namespace pickplace::apps

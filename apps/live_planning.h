@@ -20,6 +20,9 @@ struct LivePlanningOptions {
   PrimitiveRunnerParams runner;
   planning::motion::PickPlaceParams motion;
   int max_replans = 5;  ///< with execution; a preview stops at the first primitive
+  /// Multiplies the motion planners' time limits (DomainParams::motion_time_limit_s, the OMPL
+  /// planning and simplification times): for builds that run many times slower (sanitizers).
+  double time_scale = 1.0;
 };
 
 /// Plans one goal (the planning hook of drivers::ros1::LiveNodeHooks). The goal text is parsed
@@ -36,7 +39,10 @@ struct LivePlanningOptions {
 ///    and not executed, and planning stops there. Status "planned: 'GOAL': next primitive STEP
 ///    published on /pickplace/planned_trajectory, not executed (no --execute)", "planned: 'GOAL'
 ///    holds already" or "no plan: 'GOAL': why".
-/// The plan tree (Graphviz dot) is published when the run ends.
-void PlanLiveGoal(drivers::ros1::LivePlanRequest& request, const LivePlanningOptions& options);
+/// The plan tree (Graphviz dot) is published when the run ends. Progress lines ("planning ...",
+/// "executing ...", "replanning: ...") are published through the request; the final status
+/// ("bad goal", "planned", "no plan", "done", "failed") is returned, for the node to publish.
+std::string PlanLiveGoal(drivers::ros1::LivePlanRequest& request,
+                         const LivePlanningOptions& options);
 
 }  // namespace pickplace::apps

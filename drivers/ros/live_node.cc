@@ -358,13 +358,18 @@ class LiveNode : public LiveRobot {
     }
     sense_cv_.notify_all();
     joints_cv_.notify_all();
+    // The thread is taken under plan_mutex_: the spinner thread may still be in OnGoal, which
+    // refuses goals from now on.
+    std::thread running;
     {
       std::lock_guard<std::mutex> lock(plan_mutex_);
+      plan_closed_ = true;
       if (planning_ && !options_.quiet) {
         ROS_INFO("waiting for the planning of '%s' to stop", plan_goal_.c_str());
       }
+      running = std::move(plan_thread_);
     }
-    if (plan_thread_.joinable()) plan_thread_.join();
+    if (running.joinable()) running.join();
   }
 
   bool stopping() {
@@ -482,6 +487,10 @@ class LiveNode : public LiveRobot {
       return;
     }
     std::lock_guard<std::mutex> lock(plan_mutex_);
+    if (plan_closed_) {
+      PublishStatus("shutting down: goal '" + goal->data + "' refused");
+      return;
+    }
     if (planning_) {
       PublishStatus("busy: still working on '" + plan_goal_ + "'; goal '" + goal->data +
                     "' refused");
@@ -501,13 +510,17 @@ class LiveNode : public LiveRobot {
                               plan_pub_.publish(msg);
                             },
                             [this](const std::string& status) { PublishStatus(status); }};
+    std::string status;
     try {
-      hooks_.plan_goal(request);
+      status = hooks_.plan_goal(request);
     } catch (const std::exception& e) {
-      PublishStatus("planning failed: '" + text + "': " + e.what());
+      status = "planning failed: '" + text + "': " + e.what();
     }
-    std::lock_guard<std::mutex> lock(plan_mutex_);
-    planning_ = false;
+    {
+      std::lock_guard<std::mutex> lock(plan_mutex_);
+      planning_ = false;
+    }
+    if (!status.empty()) PublishStatus(status);
   }
 
   bool OnDump(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
@@ -644,6 +657,7 @@ class LiveNode : public LiveRobot {
 
   std::mutex plan_mutex_;
   bool planning_ = false;
+  bool plan_closed_ = false;  // StopPlanning ran: no new planning thread
   std::string plan_goal_;
   std::thread plan_thread_;
 

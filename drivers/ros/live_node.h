@@ -106,10 +106,13 @@ struct LiveNodeHooks {
       dump;
   /// Planning on request (apps::PlanLiveGoal): called on the node's planning thread for a goal
   /// on /pickplace/goal (std_msgs/String), one goal at a time (a goal that arrives while one is
-  /// planned or executed is refused with a "busy" status); publishes its plan tree and status
-  /// lines through the request. An exception it throws is published as "planning failed: ...".
+  /// planned or executed is refused with a "busy" status, one while the node shuts down with
+  /// "shutting down"); publishes its plan tree and progress lines through the request and
+  /// returns the final status line, which the node publishes once it takes the next goal (a
+  /// client may send one as soon as it hears it). An exception it throws gives the final status
+  /// "planning failed: ...".
   /// Unset: the node answers on /pickplace/plan_status that planning is not available.
-  std::function<void(LivePlanRequest& request)> plan_goal;
+  std::function<std::string(LivePlanRequest& request)> plan_goal;
 };
 
 /// Runs the live node until ROS shuts down (SIGINT, rosnode kill) or max_updates updates:

@@ -29,6 +29,12 @@ if(PICKPLACE_ROSCORE)
     PICKPLACE_RVIZ="${PROJECT_SOURCE_DIR}/drivers/ros/rviz/pickplace.rviz")
   pickplace_warnings(drivers_ros_live_test)
   add_dependencies(drivers_ros_live_test pickplace)
+  # Under ThreadSanitizer the nodes run many times slower (ros_test_util.h, kSlowdown).
+  if(PICKPLACE_TSAN)
+    set(_live_timeout 3600)
+  else()
+    set(_live_timeout 900)
+  endif()
   gtest_discover_tests(drivers_ros_live_test DISCOVERY_TIMEOUT 60
-                       PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+                       PROPERTIES TIMEOUT ${_live_timeout} RUN_SERIAL TRUE)
 endif()

@@ -35,7 +35,11 @@ class BagRecordingTest : public ::testing::Test {
     const double start = robot.now_s();
     const auto laser = robot.CaptureLaserSweep();
     const auto stereo = robot.CaptureStereo();
-    pipeline::SensorFrame frame{stereo.cloud, laser.cloud, robot.Joints(), robot.now_s()};
+    pipeline::SensorFrame frame;
+    frame.stereo = stereo.cloud;
+    frame.laser = laser.cloud;
+    frame.joints = robot.Joints();
+    frame.stamp_s = robot.now_s();
     WriteRecording((*dir_ / "rec").string(), {frame}, "", 1);
     const SimulatedCapture capture{stereo.cloud, laser.cloud, start, robot.params().laser,
                                    robot.Joints()};

@@ -40,13 +40,13 @@ TEST(LiveNode, FollowsTheSimulatorAndShutsDownCleanly) {
 
   // Both nodes take the stereo cloud from a remapped topic; live has its own name and dump folder.
   const std::string remap = "/narrow_stereo_textured/points2:=/test/points";
-  const pid_t sim =
-      Spawn({PICKPLACE_BIN, "sim-node", remap, "__name:=test_sim", "--stereo-rate", "5"},
-            dir / "sim.log");
-  const pid_t live =
+  pid_t sim = Spawn({PICKPLACE_BIN, "sim-node", remap, "__name:=test_sim", "--stereo-rate", "5"},
+                    dir / "sim.log");
+  pid_t live =
       Spawn({PICKPLACE_BIN, "live", remap, "__name:=test_live",
              "_dump_dir:=" + (dir / "dump").string(), "--stats", (dir / "stats.json").string()},
             dir / "live.log");
+  const ChildGuard sim_guard(&sim), live_guard(&live);
 
   ros::NodeHandle nh;
   std::mutex m;
@@ -215,7 +215,9 @@ TEST(LiveNode, FollowsTheSimulatorAndShutsDownCleanly) {
   ASSERT_TRUE(std::regex_search(stats, u, std::regex("\"updates\": ([0-9]+)"))) << stats;
   EXPECT_GE(std::stoi(u[1]), 3);
   EXPECT_NE(ReadFile(dir / "live.log").find("live:"), std::string::npos);
-  fs::remove_all(dir);
+  EXPECT_EQ(SanitizerReport(ReadFile(dir / "live.log")), "") << ReadFile(dir / "live.log");
+  EXPECT_EQ(SanitizerReport(ReadFile(dir / "sim.log")), "") << ReadFile(dir / "sim.log");
+  if (!HasFailure()) fs::remove_all(dir);
 }
 
 }  // namespace

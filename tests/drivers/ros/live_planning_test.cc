@@ -99,10 +99,12 @@ struct Listener {
 const std::vector<std::string> kFinal = {
     "planned:", "no plan:", "bad goal:", "done:", "failed:", "planning failed:"};
 
-// The live node and the simulator, started as a user would; stopped with SIGINT.
+// The live node and the simulator, started as a user would; stopped with SIGINT (killed when
+// the test stops before Stop).
 struct LiveLoop {
   fs::path dir;
   pid_t sim = -1, live = -1;
+  ChildGuard sim_guard{&sim}, live_guard{&live};
 
   LiveLoop(const std::string& name, bool execute) {
     dir = RosTestDir() / name;
@@ -112,17 +114,24 @@ struct LiveLoop {
     std::vector<std::string> live_args = {PICKPLACE_BIN, "live", "__name:=" + name + "_live",
                                           "--scene", PICKPLACE_SCENE};
     if (execute) live_args.push_back("--execute");
+    if (kSlowdown > 1) {
+      live_args.push_back("--time-scale");
+      live_args.push_back(std::to_string(kSlowdown));
+    }
     live = Spawn(live_args, dir / "live.log");
   }
   std::string Logs() const {
     return "live.log:\n" + ReadFile(dir / "live.log") + "\nsim.log:\n" + ReadFile(dir / "sim.log");
   }
-  // SIGINT to both; true when both exit with 0 and leave no process behind.
+  // SIGINT to both; expects both to exit with 0, without a sanitizer report, and to leave no
+  // process behind.
   void Stop() {
     EXPECT_EQ(InterruptAndWait(live, 60.0), 0) << ReadFile(dir / "live.log");
     EXPECT_EQ(InterruptAndWait(sim, 20.0), 0) << ReadFile(dir / "sim.log");
     EXPECT_TRUE(WaitFor([&] { return GroupGone(live) && GroupGone(sim); }, 10.0))
         << "processes left behind";
+    EXPECT_EQ(SanitizerReport(ReadFile(dir / "live.log")), "") << ReadFile(dir / "live.log");
+    EXPECT_EQ(SanitizerReport(ReadFile(dir / "sim.log")), "") << ReadFile(dir / "sim.log");
   }
 };
 
@@ -248,7 +257,7 @@ TEST(LivePlanning, PreviewPublishesThePlanTreeAndTheRVizTopicsExist) {
   // planning thread before the next callback runs).
   Publish(goal_pub, "KIn(thing1, park_a)");
   Publish(goal_pub, "KIn(thing0, park_b)");
-  ASSERT_TRUE(WaitFor([&] { return !heard.StatusFrom(from, kFinal).empty(); }, 400.0))
+  ASSERT_TRUE(WaitFor([&] { return !heard.StatusFrom(from, kFinal).empty(); }, 400.0 * kSlowdown))
       << heard.AllStatuses() << loop.Logs();
   status = heard.StatusFrom(from, kFinal);
   EXPECT_EQ(status.rfind("planned: 'KIn(thing1, park_a)': next primitive ", 0), 0u)
@@ -313,6 +322,13 @@ int ObjectsIn(const std::string& world_json, const worldmodel::Region& region) {
 }
 
 TEST(LivePlanning, ExecutesAPickAndPlaceOnTheSimulator) {
+  if (kSlowdown > 1) {
+    // Measured under TSan on 2 cores: sim-node published /tilt_scan at 1.3-1.8 Hz (its loop
+    // shares the cores with the re-simulation, the live node's perception and the planner),
+    // so after the pick no fresh sweep came within 400 s. SigintWhileExecutingStopsCleanly
+    // runs the executing node (a pick sent to the controllers, SIGINT while it waits).
+    GTEST_SKIP() << "a whole pick and place takes too long under ThreadSanitizer";
+  }
   const auto regions = worldmodel::RegionsInBase(worldmodel::LoadScene(PICKPLACE_SCENE));
   const worldmodel::Region* park_a = nullptr;
   for (const auto& r : regions) {
@@ -335,7 +351,7 @@ TEST(LivePlanning, ExecutesAPickAndPlaceOnTheSimulator) {
 
   const std::size_t from = heard.Count(heard.statuses);
   Publish(goal_pub, "KIn(thing1, park_a)");
-  ASSERT_TRUE(WaitFor([&] { return !heard.StatusFrom(from, kFinal).empty(); }, 1200.0))
+  ASSERT_TRUE(WaitFor([&] { return !heard.StatusFrom(from, kFinal).empty(); }, 1200.0 * kSlowdown))
       << heard.AllStatuses() << loop.Logs();
   // The node's own world model, from the clouds after the place, has an object in park_a.
   const std::size_t worlds = heard.Count(heard.worlds);
@@ -380,8 +396,15 @@ TEST(LivePlanning, SigintWhileExecutingStopsCleanly) {
   ASSERT_TRUE(WaitFor([&] { return heard.Count(heard.worlds) >= 1; }, 120.0)) << loop.Logs();
   ASSERT_TRUE(WaitFor([&] { return goal_pub.getNumSubscribers() > 0; }, 10.0));
   Publish(goal_pub, "KIn(thing1, park_a)");
-  // In the middle of the pick: the node waits on the arm.
-  ASSERT_TRUE(WaitFor([&] { return !heard.StatusFrom(0, {"executing Pick"}).empty(); }, 300.0))
+  // In the middle of the pick: the node waits on the arm (a final status first: no plan).
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        return !heard.StatusFrom(0, {"executing Pick"}).empty() ||
+               !heard.StatusFrom(0, kFinal).empty();
+      },
+      300.0 * kSlowdown))
+      << heard.AllStatuses() << loop.Logs();
+  ASSERT_FALSE(heard.StatusFrom(0, {"executing Pick"}).empty())
       << heard.AllStatuses() << loop.Logs();
   EXPECT_EQ(heard.StatusFrom(0, {"done:"}), "");
   loop.Stop();

@@ -7,6 +7,7 @@
 #include <fcntl.h>
 #include <netinet/in.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -21,6 +22,15 @@
 #include <vector>
 
 namespace pickplace::drivers::ros1::testing {
+
+/// How many times slower than a release build the nodes of this build run: under
+/// ThreadSanitizer the motion planners get this many times their time limits (`live
+/// --time-scale`) and the tests wait as many times longer for planning.
+#if defined(__SANITIZE_THREAD__)
+inline constexpr int kSlowdown = 50;
+#else
+inline constexpr int kSlowdown = 1;
+#endif
 
 /// The folder of this test process (ROS_HOME, logs, one sub-folder per test), with roscore and
 /// the test's ROS node running (ros_test_main.cc): ROS_MASTER_URI points at that roscore.
@@ -43,11 +53,15 @@ inline int FreeLoopbackPort() {
 }
 
 /// A child in its own process group (roscore starts rosmaster and rosout under it), its output
-/// in `log`.
+/// in `log`. It gets SIGINT when this process dies (a sanitizer stopping the test, a crash), so
+/// no node or roscore outlives the test.
 inline pid_t Spawn(const std::vector<std::string>& argv, const std::filesystem::path& log) {
+  const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid == 0) {
     setpgid(0, 0);
+    prctl(PR_SET_PDEATHSIG, SIGINT);
+    if (getppid() != parent) _exit(127);  // the test died before prctl
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     dup2(fd, 1);
     dup2(fd, 2);
@@ -76,6 +90,38 @@ inline int InterruptAndWait(pid_t pid, double timeout_s) {
   kill(-pid, SIGKILL);
   waitpid(pid, nullptr, 0);
   return -1;
+}
+
+/// On scope exit, kills a child's process group and reaps the child unless it was reaped
+/// already (InterruptAndWait): the children of a test that stopped at a failed ASSERT.
+class ChildGuard {
+ public:
+  explicit ChildGuard(pid_t* pid) : pid_(pid) {}
+  ChildGuard(const ChildGuard&) = delete;
+  ChildGuard& operator=(const ChildGuard&) = delete;
+  ~ChildGuard() {
+    if (*pid_ <= 0 || waitpid(*pid_, nullptr, WNOHANG) != 0) return;
+    kill(-*pid_, SIGKILL);
+    waitpid(*pid_, nullptr, 0);
+  }
+
+ private:
+  pid_t* pid_;
+};
+
+/// The first line of a sanitizer's report in a log (ThreadSanitizer, AddressSanitizer,
+/// LeakSanitizer, UndefinedBehaviorSanitizer), or "" when there is none: a child's report fails
+/// the test even when the child exited 0.
+inline std::string SanitizerReport(const std::string& log) {
+  for (const char* mark : {"WARNING: ThreadSanitizer", "ERROR: ThreadSanitizer",
+                           "ERROR: AddressSanitizer", "ERROR: LeakSanitizer", "runtime error:"}) {
+    const std::size_t at = log.find(mark);
+    if (at == std::string::npos) continue;
+    const std::size_t begin = log.rfind('\n', at);
+    const std::size_t from = begin == std::string::npos ? 0 : begin + 1;
+    return log.substr(from, log.find('\n', at) - from);
+  }
+  return "";
 }
 
 /// True when no process of the group is left.
