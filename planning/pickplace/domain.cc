@@ -359,6 +359,19 @@ bool GraspFits(const PickPlaceWorld& world, const motion::PickPlacePlanner& plan
   return false;
 }
 
+// GraspFits for every destination, its CPU time counted in the statistics.
+bool FitsEvery(Context& ctx, const PickPlaceWorld& world, const motion::PickPlacePlanner& planner,
+               const worldmodel::ObjectModel& object, const motion::Grasp& grasp,
+               const std::vector<worldmodel::Region>& destinations) {
+  const double t0 = CpuNow();
+  bool fits = true;
+  for (const auto& region : destinations) {
+    fits = fits && GraspFits(world, planner, object, grasp, region);
+  }
+  ctx.Stats().grasp_fit_cpu_s += CpuNow() - t0;
+  return fits;
+}
+
 Suggestor GraspSuggestor(const std::shared_ptr<Context>& ctx, std::string object) {
   Suggestor s;
   s.name = kGraspSuggestor;
@@ -389,12 +402,9 @@ Suggestor GraspSuggestor(const std::shared_ptr<Context>& ctx, std::string object
             rest_next]() -> std::optional<Candidate> {
       while (*next < grasps->size()) {
         const motion::Grasp& g = (*grasps)[(*next)++];
-        const double t0 = CpuNow();
-        bool fits = true;
-        for (const auto& region : destinations)
-          fits = fits && GraspFits(world, planner, model, g, region);
-        ctx->Stats().grasp_fit_cpu_s += CpuNow() - t0;
-        if (fits) return Candidate{"grasp " + g.name, 0.0, g};
+        if (FitsEvery(*ctx, world, planner, model, g, destinations)) {
+          return Candidate{"grasp " + g.name, 0.0, g};
+        }
         rest->push_back(*next - 1);
       }
       if (*rest_next < rest->size()) {
@@ -525,12 +535,7 @@ Suggestor ParkingSuggestor(const std::shared_ptr<Context>& ctx, std::string obje
             }
             const auto it = known->find(key);
             if (it != known->end()) return it->second;
-            const double t0 = CpuNow();
-            bool fits = true;
-            for (const auto& region : destinations) {
-              fits = fits && GraspFits(world, planner, moved, g, region);
-            }
-            ctx->Stats().grasp_fit_cpu_s += CpuNow() - t0;
+            const bool fits = FitsEvery(*ctx, world, planner, moved, g, destinations);
             (*known)[key] = fits;
             return fits;
           });
