@@ -119,7 +119,7 @@ std::optional<CabinetModel> BuildCabinet(const worldmodel::TableModel& table,
   };
   // The inner face is the strongest peak of the points' y within wall_search_m of the
   // prediction (a vertical plane seen edge-on), refined by the median within fit_window_m / 2.
-  const auto measure_wall = [&](double predicted, int* count) {
+  const auto measure_wall_above = [&](double predicted, double min_z, int* count) {
     *count = 0;
     if (!params.fit_to_points) return predicted;
     const double bin = 0.005;
@@ -129,7 +129,7 @@ std::optional<CabinetModel> BuildCabinet(const worldmodel::TableModel& table,
     for (const auto& p : local) {
       const double dy = p.y() - (predicted - params.wall_search_m);
       if (dy >= 0 && dy < 2 * params.wall_search_m && p.x() > 0.02 && p.x() < d - 0.02 &&
-          in_compartment(p.z())) {
+          p.z() >= min_z && in_compartment(p.z())) {
         ++histogram[1 + static_cast<int>(dy / bin)];
         wall_ys.push_back(p.y());
       }
@@ -151,6 +151,15 @@ std::optional<CabinetModel> BuildCabinet(const worldmodel::TableModel& table,
     *count = static_cast<int>(near.size());
     if (*count < params.min_fit_points) return predicted;
     return Quantile(near, 0.5);
+  };
+  // Measured above the height of any movable object first: an object standing beside a wall
+  // (a can parked right of the cabinet) shows a face as strong as the wall's edge-on plane, and
+  // can be the stronger one when the camera looks past the wall at it. Only when too few points
+  // see the wall that high does every point count.
+  const auto measure_wall = [&](double predicted, int* count) {
+    const double high = measure_wall_above(predicted, params.wall_evidence_height_m, count);
+    if (*count >= params.min_fit_points) return high;
+    return measure_wall_above(predicted, 0.0, count);
   };
 
   CabinetModel cab;

@@ -65,6 +65,31 @@ TEST(CabinetBuilderTest, WallsShelfAndTopFollowThePointsThatSeeThem) {
   EXPECT_NEAR(cab->outer_size.y(), 0.13 + 0.03 - (-0.39 - 0.03), 0.006);
 }
 
+TEST(CabinetBuilderTest, AnObjectParkedBesideTheRightWallDoesNotPullTheWallToIt) {
+  // The right wall's inner face at y = -0.39 is seen only sparsely (the camera looks past it),
+  // while a can parked 11 cm to its right shows a dense face at y = -0.497, within the wall's
+  // search window (the wall's front edge puts the prediction at -0.42) and 8.5 cm high: the wall is
+  // measured by its points above the can.
+  std::vector<Eigen::Vector3d> pts;
+  for (double x = 0.62; x <= 0.92; x += 0.03) {
+    for (double z = 0.72; z <= 0.93; z += 0.01) pts.emplace_back(x, -0.39, z);
+  }
+  for (double y = -0.42; y <= -0.39; y += 0.005) {  // the wall's front edge, 3 cm thick
+    for (double z = 0.72; z <= 0.93; z += 0.01) pts.emplace_back(0.62, y, z);
+  }
+  WallFace(0.13, 0.62, 0.92, 0.72, 0.93, &pts);
+  for (int copy = 0; copy < 4; ++copy) {
+    for (double x = 0.69; x <= 0.75; x += 0.0025) {
+      for (double z = 0.705; z <= 0.785; z += 0.0025) pts.emplace_back(x, -0.497, z);
+    }
+  }
+  const auto cab = BuildCabinet(Table(), pts);
+  ASSERT_TRUE(cab.has_value());
+  const auto& right = PartById(*cab, "cabinet_right");
+  EXPECT_TRUE(right.measured);
+  EXPECT_NEAR(right.box.Support(Eigen::Vector3d::UnitY()).y(), -0.39, 0.003);
+}
+
 TEST(CabinetBuilderTest, UnseenPartsFollowTheWorldSpecificationAndSaySo) {
   // Only an object is seen: the right wall hugs its right side, the left wall stands 10 cm right
   // of the table's left edge, the shelf and top at 27 and 50 cm.
