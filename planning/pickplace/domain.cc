@@ -557,6 +557,7 @@ Suggestor ParkingSuggestor(const std::shared_ptr<Context>& ctx, std::string obje
       stats.parking_rejected.in_avoided_zone += r1.in_avoided_zone - r0.in_avoided_zone;
       stats.parking_rejected.unreachable += r1.unreachable - r0.unreachable;
       stats.parking_rejected.no_fitting_grasp += r1.no_fitting_grasp - r0.no_fitting_grasp;
+      stats.parking_rejected.out_of_sight += r1.out_of_sight - r0.out_of_sight;
       stats.log.push_back(what + ": " + (spot ? spot->name : std::string("none")) + " after " +
                           std::to_string(generator->examined()) + " spots");
       if (!spot) return std::nullopt;

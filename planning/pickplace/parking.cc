@@ -1,6 +1,7 @@
 #include "planning/pickplace/parking.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -194,7 +195,44 @@ std::optional<worldmodel::Region> ParkingSpaceGenerator::Passes(const Spot& spot
   rejected_.in_avoided_zone += why.in_avoided_zone;
   rejected_.unreachable += why.unreachable;
   rejected_.no_fitting_grasp += why.no_fitting_grasp;
+  rejected_.out_of_sight += why.out_of_sight;
   return std::nullopt;
+}
+
+bool ParkingSpaceGenerator::InSight(const worldmodel::ObjectModel& moved,
+                                    const worldmodel::CollisionExceptions& except) const {
+  const double torso = world_.robot().arm.torso_m;
+  const Eigen::Vector3d centre = moved.box.center();
+  const auto [pan, tilt] = worldmodel::HeadAnglesToLookAt(torso, centre);
+  const Eigen::Vector3d eye = worldmodel::NarrowStereoOpticalPose(torso, pan, tilt).translation();
+  const double half_height = moved.box.half_extents().z();
+  Eigen::Vector3d towards = eye - centre;
+  towards.z() = 0.0;
+  const double flat = towards.norm();
+  if (flat > 1e-9) towards /= flat;
+  // The top centre, and the middle of the side that faces the camera (its bounding box's
+  // support towards the camera, at half height).
+  const Eigen::Vector3d side = moved.box.Support(towards) - centre;
+  const std::array<Eigen::Vector3d, 2> targets = {
+      centre + Eigen::Vector3d(0.0, 0.0, half_height),
+      centre +
+          Eigen::Vector3d(towards.dot(side) * towards.x(), towards.dot(side) * towards.y(), 0.0)};
+  worldmodel::CollisionExceptions near = except;
+  near.ignore_stereo_points = true;
+  for (const Eigen::Vector3d& target : targets) {
+    const Eigen::Vector3d ray = target - eye;
+    const double length = ray.norm();
+    if (length <= params_.sight_near_m) continue;
+    const Eigen::Vector3d unit = ray / length;
+    const double stop = length - params_.sight_near_m;
+    for (double s = 0.0; s <= stop; s += params_.sight_step_m) {
+      const bool close = length - s < 2 * params_.sight_near_m;
+      if (world_.model().collision_map.CheckPoint(eye + s * unit, close ? near : except)) {
+        return false;
+      }
+    }
+  }
+  return true;
 }
 
 std::optional<worldmodel::Region> ParkingSpaceGenerator::PassesAt(const Spot& spot, double turn,
@@ -291,6 +329,17 @@ std::optional<worldmodel::Region> ParkingSpaceGenerator::PassesAt(const Spot& sp
       }
     } else if (worldmodel::Overlaps(region.box, zone.RegionIn(world_).box, clearance)) {
       ++why.in_avoided_zone;
+      return std::nullopt;
+    }
+  }
+
+  // In sight of the camera (cheaper than the reach below, and a hidden spot fails often: right of
+  // the cabinet, behind its wall).
+  if (params_.require_line_of_sight && !spot.exact) {
+    worldmodel::CollisionExceptions sight;
+    sight.ignore_objects = ignore;
+    if (!InSight(moved, sight)) {
+      ++why.out_of_sight;
       return std::nullopt;
     }
   }

@@ -33,6 +33,15 @@ struct ParkingParams {
   double object_clearance_m = 0.02;
   /// Free height above the object: keeps spots out of the cabinet and under nothing.
   double headroom_m = 0.25;
+  /// A parked object must be seen again (its position confirmed, its next pick planned on a
+  /// fresh look): the sight lines from the narrow-stereo camera, pointed at the spot, to the
+  /// object's top centre and to the middle of its side facing the camera must be free in the
+  /// collision map (known objects and laser cells; stereo points only farther than
+  /// sight_near_m from the object, where table-top strays do not lie) up to sight_near_m short
+  /// of the object, checked every sight_step_m. A spot behind the cabinet's wall is turned down.
+  bool require_line_of_sight = true;
+  double sight_step_m = 0.01;
+  double sight_near_m = 0.03;
   /// Forward grasps of the object at the spot tried for reachability, and IK solutions of each.
   int reach_grasps = 3;
   int reach_ik_solutions = 8;
@@ -71,6 +80,7 @@ struct ParkingParams {
 ///   `clearance_m` around the object and `headroom_m` above it;
 /// - are clear of every zone in `avoid` (regions by the overlap test with `clearance_m`; motions
 ///   by their swept volume);
+/// - the camera sees (require_line_of_sight);
 /// - the right arm reaches: one of the first `reach_grasps` forward grasps of the object there has
 ///   a collision-free IK solution, and so has the start of its approach.
 /// First `first` (e.g. where the held object was picked from) when it passes, then the world's
@@ -111,6 +121,7 @@ class ParkingSpaceGenerator {
     int in_avoided_zone = 0;   ///< overlaps a zone to avoid
     int unreachable = 0;       ///< no forward grasp there the arm reaches
     int no_fitting_grasp = 0;  ///< reached only by grasps unfit for where the object goes next
+    int out_of_sight = 0;      ///< hidden from the camera (behind a wall, a book, an object)
   };
   const Rejections& rejected() const { return rejected_; }
 
@@ -125,6 +136,10 @@ class ParkingSpaceGenerator {
   std::optional<worldmodel::Region> Passes(const Spot& spot) const;
   /// The spot's parking space with the object turned by `turn` about the vertical; else why not.
   std::optional<worldmodel::Region> PassesAt(const Spot& spot, double turn, Rejections& why) const;
+  /// True when the camera, pointed at `moved` where it would stand, sees it (see
+  /// ParkingParams::require_line_of_sight).
+  bool InSight(const worldmodel::ObjectModel& moved,
+               const worldmodel::CollisionExceptions& except) const;
   /// The turn about the vertical that points the tool away from the right shoulder at `xy`.
   double TurnAt(const Eigen::Vector2d& xy) const;
 

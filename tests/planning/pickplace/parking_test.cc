@@ -123,6 +123,67 @@ TEST(ParkingTest, ProtectedRegionsAndPutBackFirst) {
   EXPECT_THROW(ParkingSpaceGenerator(tableless, box, {}), std::invalid_argument);
 }
 
+// True when the segment from a to b passes through the box (slab test in the box's frame).
+bool SegmentHitsBox(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                    const worldmodel::OrientedBox& box) {
+  const Eigen::Vector3d p = box.pose().inverse() * a;
+  const Eigen::Vector3d d = box.pose().linear().transpose() * (b - a);
+  const Eigen::Vector3d he = box.half_extents();
+  double t0 = 0.0, t1 = 1.0;
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(d[i]) < 1e-12) {
+      if (std::abs(p[i]) > he[i]) return false;
+      continue;
+    }
+    double lo = (-he[i] - p[i]) / d[i], hi = (he[i] - p[i]) / d[i];
+    if (lo > hi) std::swap(lo, hi);
+    t0 = std::max(t0, lo);
+    t1 = std::min(t1, hi);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+// Seen from the camera pointed at it, the object's top centre is behind no cabinet part.
+bool TopSeenPastTheCabinet(const PickPlaceWorld& w, const worldmodel::Region& space) {
+  const double torso = w.robot().arm.torso_m;
+  const Eigen::Vector3d top =
+      space.box.center() + Eigen::Vector3d(0, 0, space.box.half_extents().z() - 0.003);
+  const auto [pan, tilt] = worldmodel::HeadAnglesToLookAt(torso, space.box.center());
+  const Eigen::Vector3d eye = worldmodel::NarrowStereoOpticalPose(torso, pan, tilt).translation();
+  for (const auto& part : w.model().cabinet->parts) {
+    if (SegmentHitsBox(eye, top, part.box)) return false;
+  }
+  return true;
+}
+
+// A parked object must be seen again: spots behind the cabinet's right wall (reachable, free,
+// on the table) are offered without the line-of-sight test and turned down with it.
+TEST(ParkingTest, SpotsHiddenFromTheCameraAreTurnedDown) {
+  const auto w = MakeWorld(SwapScene());
+  const worldmodel::ObjectModel& can = *w->model().FindObject("thing0");
+  const std::vector<Zone> avoid = {Zone::Named("loc_back"), Zone::Named("loc_front")};
+  ParkingParams params;
+  params.max_candidates = 400;
+  params.named_parking_first = false;
+  params.require_line_of_sight = false;
+  int hidden = 0;
+  for (const auto& s : SuggestParkingSpaces(*w, can, avoid, params)) {
+    hidden += TopSeenPastTheCabinet(*w, s) ? 0 : 1;
+  }
+  EXPECT_GT(hidden, 0) << "the scene has reachable spots behind the cabinet";
+
+  params.require_line_of_sight = true;
+  ParkingSpaceGenerator seeing(*w, can, avoid, params);
+  int offered = 0;
+  while (auto s = seeing.Next()) {
+    ++offered;
+    EXPECT_TRUE(TopSeenPastTheCabinet(*w, *s)) << s->name;
+  }
+  EXPECT_GT(offered, 0);
+  EXPECT_GT(seeing.rejected().out_of_sight, 0);
+}
+
 // With a fit required, a spot passes only when a forward grasp the fit accepts reaches the object
 // there; no accepted grasp at all rejects every spot, and says so.
 TEST(ParkingTest, RequireFittingGraspKeepsOnlySpotsReachedByAFittingGrasp) {
