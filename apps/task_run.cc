@@ -696,6 +696,7 @@ TaskOutcome RunTask(const TaskConfig& cfg) {
   j.Value("motions_planned", domain_stats.motions_planned);
   j.Value("motion_memo_hits", domain_stats.motion_memo_hits);
   j.Value("motions_failed", domain_stats.motions_failed);
+  j.Value("picks_unfit_for_place", domain_stats.picks_unfit_for_place);
   j.Value("planners_built", domain_stats.planners_built);
   j.Value("motion_cpu_s", domain_stats.motion_cpu_s);
   j.Value("planner_build_cpu_s", domain_stats.planner_build_cpu_s);

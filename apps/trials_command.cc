@@ -127,6 +127,10 @@ int RunTrials(const std::vector<std::string>& args) {
   p.AddOption("scene", "FILE", "scene file", DefaultScenePath());
   p.AddOption("goal", "GOAL", "goal: fluents joined by ∧ (or 'and', '&')", kSwapGoal);
   p.AddOption("runs", "N", "number of runs (at least 1)", "10");
+  p.AddOption("first", "K",
+              "number of the first run (0-based): --first K --runs 1 repeats run K of a longer "
+              "series (its variation and faults; its motion plans may differ)",
+              "0");
   p.AddOption("seed", "S", "seed of the trials: each run's seed, variation and faults follow", "1");
   p.AddOption("out", "DIR", "output folder (created): trials.json", "trials");
   p.AddOption("order", "ORDER",
@@ -142,10 +146,13 @@ int RunTrials(const std::vector<std::string>& args) {
   p.AddOption("max-yaw", "RADIANS", "object start poses turn by up to this", "0.2");
   p.AddOption("max-settle-error", "METRES", "settle error of placed objects drawn up to this",
               "0.008");
-  p.AddFlag("keep-runs", "also write each run's report.json into DIR/run_NNN/");
+  p.AddFlag("keep-runs", "also write each run's report.json and plan tree into DIR/run_NNN/");
   p.AddFlag("no-gate",
             "run without the safety gate (colliding planner answers then reach the robot)");
   p.AddFlag("quiet", "print nothing but the summary line and errors");
+  p.AddFlag("verbose",
+            "also print every run's progress (levels, steps, primitives) and the perceived "
+            "objects after every primitive, as 'pickplace run --verbose' does");
   p.Parse(args);
   if (p.help_requested()) {
     std::cout << p.Help();
@@ -155,6 +162,8 @@ int RunTrials(const std::vector<std::string>& args) {
   const std::string goal_text = p.Get("goal");
   const std::uint64_t runs = p.GetUint("runs");
   if (runs < 1 || runs > 100000) throw UsageError("--runs: expected 1 ... 100000");
+  const std::uint64_t first_run = p.GetUint("first");
+  if (first_run > 1000000) throw UsageError("--first: expected 0 ... 1000000");
   const std::uint64_t seed = p.GetUint("seed");
   const fs::path out = p.Get("out");
   const std::string order_opt = p.Get("order");
@@ -195,6 +204,7 @@ int RunTrials(const std::vector<std::string>& args) {
   const bool keep_runs = p.Flag("keep-runs");
   const bool gate = !p.Flag("no-gate");
   const bool quiet = p.Flag("quiet");
+  const bool verbose = p.Flag("verbose") && !quiet;
   try {
     planning::pickplace::ParseGoalFluents(goal_text);
   } catch (const std::invalid_argument& e) {
@@ -214,7 +224,7 @@ int RunTrials(const std::vector<std::string>& args) {
   std::vector<std::pair<int, std::string>> failures;
   const drivers::sim::SimulatedRobotParams defaults;
 
-  for (std::uint64_t i = 0; i < runs; ++i) {
+  for (std::uint64_t i = first_run; i < first_run + runs; ++i) {
     const std::uint64_t run_seed = Mix(seed * 1000003ULL + i) % 1000000000ULL + 1;
     std::mt19937_64 rng(Mix(run_seed));
     std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -277,10 +287,13 @@ int RunTrials(const std::vector<std::string>& args) {
     if (keep_runs) {
       cfg.out = out / dir;
       cfg.write_world_outputs = false;
-      cfg.write_plan_tree = false;
       cfg.animation = false;
     }
 
+    if (verbose) {
+      cfg.verbose = true;
+      cfg.say = [](const std::string& line) { std::cout << line << "\n" << std::flush; };
+    }
     TaskOutcome o;
     std::string error;
     try {
@@ -378,8 +391,8 @@ int RunTrials(const std::vector<std::string>& args) {
     records.EndObject();
 
     if (!quiet) {
-      std::string line = "run " + std::to_string(i + 1) + "/" + std::to_string(runs) + " " +
-                         cfg.order + ": " + (o.success ? "success" : "FAILED") + ", " +
+      std::string line = "run " + std::to_string(i + 1) + "/" + std::to_string(first_run + runs) +
+                         " " + cfg.order + ": " + (o.success ? "success" : "FAILED") + ", " +
                          std::to_string(o.replans.size()) +
                          (o.replans.size() == 1 ? " replan" : " replans") + ", faults: ";
       if (scheduled.empty()) line += "none";

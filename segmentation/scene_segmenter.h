@@ -36,6 +36,10 @@ struct SceneSegmenterParams {
   /// The camera-frame segmenter's appendage join (SegmentationParams::objects) is off here:
   /// stereo strays float just above the table next to the objects, and would be joined to them.
   int appendage_max_points = 0;
+  /// Object points may lie this far outside the table's hull (SegmentationParams::objects'
+  /// hull_margin_m): an object dropped at the table's front edge hangs over it, and cut at the
+  /// edge it would be fitted too far back, its front left as stereo points in the grasp's way.
+  double object_overhang_m = 0.04;
   /// An object keeps a previous id when its centre moved at most this far and its shape kind is
   /// the same.
   double id_match_distance_m = 0.05;

@@ -417,6 +417,45 @@ Suggestor GraspSuggestor(const std::shared_ptr<Context>& ctx, std::string object
   return s;
 }
 
+// Where `model` may be set down in `target` (only wholly inside it, under strict_in).
+std::vector<Eigen::Isometry3d> PlacementsInto(const Context& ctx,
+                                              const motion::PickPlacePlanner& planner,
+                                              const worldmodel::ObjectModel& model,
+                                              const worldmodel::Region& target) {
+  std::vector<Eigen::Isometry3d> targets = planner.SuggestPlacements(model, target);
+  if (ctx.params.strict_in) {
+    targets.erase(std::remove_if(targets.begin(), targets.end(),
+                                 [&](const Eigen::Isometry3d& X) {
+                                   return !worldmodel::ContainedIn(MovedObject(model, X).shape(),
+                                                                   target.box);
+                                 }),
+                  targets.end());
+  }
+  return targets;
+}
+
+// The place of `object` into `target` that would follow `pick` (from the end of its lift, in its
+// grasp), any movable object aside: HoldingFor's check, made before the pick (memoised per
+// revision).
+motion::ArmMotion PlaceAfterPick(Context& ctx, const PickPlaceWorld& world,
+                                 const std::string& object, const motion::ArmMotion& pick,
+                                 const worldmodel::Region& target) {
+  const std::string key = "place-after-pick|" + object + "|" + pick.grasp->name + "|" + target.name;
+  return Memoised(
+      ctx, world, key,
+      "place " + object + " in " + target.name + " after [" + pick.grasp->name + "]", [&] {
+        const motion::PickPlacePlanner& planner = PlannerOf(world, ctx);
+        const worldmodel::ObjectModel& model = *world.model().FindObject(object);
+        motion::RobotState after = world.robot().arm;
+        after.q = pick.segments.back().path.back();
+        after.held = motion::PickPlacePlanner::Held(model, *pick.grasp);
+        after.gripper_opening_m = std::min(pick.grasp->width_m, worldmodel::kGripperMaxOpening);
+        return planner.PlanPlace(after, PlacementsInto(ctx, planner, model, target),
+                                 SupportUnder(world, target), {},
+                                 motion::Deadline::In(ctx.params.motion_time_limit_s));
+      });
+}
+
 Suggestor PickMotionSuggestor(const std::shared_ptr<Context>& ctx, std::string object) {
   Suggestor s;
   s.name = kPickMotionSuggestor;
@@ -442,6 +481,25 @@ Suggestor PickMotionSuggestor(const std::shared_ptr<Context>& ctx, std::string o
           });
         });
     if (m.status != motion::MotionStatus::kSolved) return hpn::StreamOf({});
+    // Picked for a region (the goal's HoldingFor(X, R)): only a pick the place into R can follow.
+    // Else the monitor finds HoldingFor false after the pick, and the object is put down and
+    // picked again.
+    if (ctx->params.pick_checks_holding_for && m.grasp && !m.segments.empty() &&
+        !m.segments.back().path.empty()) {
+      for (const Fluent& f : q.goal.fluents()) {
+        const auto* held_for = f.As<HoldingForFluent>();
+        if (held_for == nullptr || held_for->object() != object) continue;
+        if (!held_for->region().is_carried() &&
+            world.FindRegion(held_for->region().name()) == nullptr) {
+          continue;
+        }
+        if (PlaceAfterPick(*ctx, world, object, m, held_for->region().RegionIn(world)).status !=
+            motion::MotionStatus::kSolved) {
+          ++ctx->Stats().picks_unfit_for_place;
+          return hpn::StreamOf({});
+        }
+      }
+    }
     const auto volume = PickMotionVolume(world, object, m);
     return hpn::StreamOf({Candidate{
         MotionLabel(*volume), ctx->params.cost_per_rad * motion::PathLengthRad(m.FullPath()), m}});
@@ -457,16 +515,8 @@ motion::ArmMotion PlaceMotionInto(Context& ctx, const PickPlaceWorld& world,
   const std::string key = "place|" + object + "|" + target.name + "|" + SetText(protect);
   return Memoised(ctx, world, key, "place " + object + " in " + target.name, [&] {
     const motion::PickPlacePlanner& planner = PlannerOf(world, ctx);
-    const worldmodel::ObjectModel model = *HeldObjectModel(world);
-    std::vector<Eigen::Isometry3d> targets = planner.SuggestPlacements(model, target);
-    if (ctx.params.strict_in) {
-      targets.erase(std::remove_if(targets.begin(), targets.end(),
-                                   [&](const Eigen::Isometry3d& X) {
-                                     return !worldmodel::ContainedIn(MovedObject(model, X).shape(),
-                                                                     target.box);
-                                   }),
-                    targets.end());
-    }
+    const std::vector<Eigen::Isometry3d> targets =
+        PlacementsInto(ctx, planner, *HeldObjectModel(world), target);
     return FromHere(world, planner, [&](const motion::RobotState& from) {
       return planner.PlanPlace(from, targets, SupportUnder(world, target), protect,
                                motion::Deadline::In(ctx.params.motion_time_limit_s));

@@ -62,19 +62,24 @@ struct DomainParams {
   /// An object parked on its way to a region (the goal's ClearX(R, {X})) is parked only where a
   /// forward grasp that fits R reaches it (ParkingSpaceGenerator::RequireFittingGrasp).
   bool parking_needs_fitting_grasp = true;
+  /// A pick whose goal asks for HoldingFor(X, R) is offered only when a place into R (movable
+  /// objects aside) can follow it from the end of its lift: HoldingFor's own check, made before
+  /// the pick rather than after it.
+  bool pick_checks_holding_for = true;
   /// Planning time of one pick or place motion (all tiers), seconds.
   double motion_time_limit_s = 5.0;
 };
 
 /// What the suggestors did, summed over a run (all world revisions).
 struct DomainStats {
-  int grasp_calls = 0;         ///< SuggestGrasps streams opened
-  int pick_motion_calls = 0;   ///< SuggestPickMotion streams opened
-  int place_motion_calls = 0;  ///< SuggestPlaceMotion streams opened
-  int parking_calls = 0;       ///< SuggestParkingSpace streams opened
-  int motions_planned = 0;     ///< PlanPick / PlanPlace runs
-  int motion_memo_hits = 0;    ///< motions answered from the world's per-revision memo
-  int motions_failed = 0;      ///< runs that found no motion
+  int grasp_calls = 0;            ///< SuggestGrasps streams opened
+  int pick_motion_calls = 0;      ///< SuggestPickMotion streams opened
+  int place_motion_calls = 0;     ///< SuggestPlaceMotion streams opened
+  int parking_calls = 0;          ///< SuggestParkingSpace streams opened
+  int motions_planned = 0;        ///< PlanPick / PlanPlace runs
+  int motion_memo_hits = 0;       ///< motions answered from the world's per-revision memo
+  int motions_failed = 0;         ///< runs that found no motion
+  int picks_unfit_for_place = 0;  ///< picks dropped: no place into the HoldingFor region after
   int parking_spots_examined = 0;
   int parking_spots_offered = 0;
   ParkingSpaceGenerator::Rejections parking_rejected;  ///< why the other spots were turned down

@@ -112,6 +112,20 @@ TEST_F(TrialsCommandTest, TwoRunsWriteTrialsJsonWhoseCountsAgreeWithItsRecords) 
   // Across two runs with every fault scheduled, some fire (the stereo frames and laser sweeps
   // come by the dozen).
   EXPECT_GE(fired["stereo_hole"] + fired["missing_sweep"], 2);
+
+  // --first 1 --runs 1 repeats the second run: its seed, variation and scheduled faults.
+  const fs::path again = dir_ / "again";
+  const Result one =
+      Trials("--first 1 --runs 1 --seed 3 --fault-rate 1 --quiet --out " + again.string());
+  ASSERT_EQ(one.status, 0) << one.out;
+  const YAML::Node u = YAML::LoadFile((again / "trials.json").string());
+  ASSERT_EQ(u["records"].size(), 1u);
+  const YAML::Node a = u["records"][0], b = records[1];
+  EXPECT_EQ(a["run"].as<int>(), 1);
+  EXPECT_EQ(a["order"].as<std::string>(), "soup-first");
+  EXPECT_EQ(a["seed"].as<std::uint64_t>(), b["seed"].as<std::uint64_t>());
+  EXPECT_EQ(YAML::Dump(a["variation"]), YAML::Dump(b["variation"]));
+  EXPECT_EQ(YAML::Dump(a["faults_scheduled"]), YAML::Dump(b["faults_scheduled"]));
 }
 
 TEST_F(TrialsCommandTest, UsageErrorsExitTwoWithAReason) {
@@ -123,6 +137,7 @@ TEST_F(TrialsCommandTest, UsageErrorsExitTwoWithAReason) {
                                                         {"--fault-rate 1.5", "--fault-rate"},
                                                         {"--order sideways", "--order"},
                                                         {"--max-shift -1", "--max-shift"},
+                                                        {"--first -1", "--first"},
                                                         {"--bogus", "--bogus"}}) {
     const Result r = Trials(args + out);
     EXPECT_EQ(r.status, 2) << args << ": " << r.out;
@@ -131,7 +146,8 @@ TEST_F(TrialsCommandTest, UsageErrorsExitTwoWithAReason) {
   }
   const Result help = Trials("--help");
   EXPECT_EQ(help.status, 0);
-  for (const char* o : {"--runs", "--seed", "--faults", "--fault-rate", "--keep-runs"}) {
+  for (const char* o :
+       {"--runs", "--first", "--seed", "--faults", "--fault-rate", "--keep-runs", "--verbose"}) {
     EXPECT_NE(help.out.find(o), std::string::npos) << o;
   }
 }

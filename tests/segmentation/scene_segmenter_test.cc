@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "drivers/sim/simulated_pr2.h"
+#include "worldmodel/pose.h"
 #include "worldmodel/scene_yaml.h"
 
 namespace pickplace::segmentation {
@@ -60,6 +61,32 @@ TEST(SceneSegmenterTest, PreviousIdsAreKeptAndFreedIdsNotReused) {
   ASSERT_EQ(s.objects.size(), 2u);
   EXPECT_EQ(s.objects[1].id, "thing7");
   EXPECT_EQ(s.objects[0].id, "thing1");
+}
+
+// A box dropped at the table's front edge (x = 0.62) hangs 2 cm over it: its points beyond the
+// edge are its own, and the box is fitted where it stands, not cut at the edge and pushed back.
+TEST(SceneSegmenterTest, AnObjectHangingOverTheTableEdgeIsFittedWhereItStands) {
+  worldmodel::Scene scene =
+      worldmodel::LoadScene(std::string(PICKPLACE_DATASETS_DIR) + "/scenes/swap.yaml");
+  for (auto& o : scene.objects) {
+    if (o.id != "thing1") continue;
+    Eigen::Isometry3d X = worldmodel::PoseOf(o.shape);
+    X.translation().x() = 0.625;  // spans x 0.600 ... 0.650
+    o.shape = worldmodel::WithPose(o.shape, X);
+  }
+  drivers::sim::SimulatedPr2 robot(scene, drivers::sim::SensorSimParams{}, 3);
+  const auto frame = robot.Sense();
+  const auto box_x = [&](double overhang) {
+    SceneSegmenterParams params;
+    params.object_overhang_m = overhang;
+    const SceneSegmentation s = SegmentScene(frame.stereo, &*frame.laser, params);
+    for (const auto& o : s.objects) {
+      if (!o.cylinder) return o.box.center().x();
+    }
+    return -1.0;
+  };
+  EXPECT_NEAR(box_x(SceneSegmenterParams{}.object_overhang_m), 0.625, 0.006);
+  EXPECT_GT(box_x(0.0), 0.625 + 0.008) << "cut at the edge, the box is fitted too far back";
 }
 
 TEST(SceneSegmenterTest, NoPointsAndNoTableAreStatusesWithNotes) {

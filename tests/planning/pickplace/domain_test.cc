@@ -152,6 +152,49 @@ TEST(OperatorsTest, PickLevelsAreNotCumulative) {
   EXPECT_TRUE(Achievers(d, "Pick", Holding("thing9"), hpn::Goal{}, *w).empty());
 }
 
+// A pick whose goal asks for HoldingFor(X, R) is offered only when the place into R can follow
+// it: into a region beyond the arm's reach, none is (while the same pick serves Holding(X)).
+TEST(OperatorsTest, PickForARegionOnlyWhenThePlaceIntoItCanFollow) {
+  auto scene = SwapScene();
+  worldmodel::Region far{
+      "far", worldmodel::RegionKind::kGoal,
+      worldmodel::OrientedBox(Eigen::Isometry3d::Identity(), Eigen::Vector3d(0.05, 0.05, 0.045))};
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = Eigen::Vector3d(1.38, -0.60, 0.795);  // the table's far corner, 1.4 m away
+  far.box = worldmodel::OrientedBox(X, far.box.half_extents());
+  scene.regions.push_back(far);
+  // The can is out of the way: the back of the compartment is free for the box.
+  scene.objects.erase(std::remove_if(scene.objects.begin(), scene.objects.end(),
+                                     [](const auto& o) { return o.id == "thing0"; }),
+                      scene.objects.end());
+  const auto w = MakeWorld(scene);
+  const motion::ArmMotion m = w->planner().PlanPick(w->robot().arm, "thing1");
+  ASSERT_EQ(m.status, motion::MotionStatus::kSolved) << m.reason;
+  const auto check = std::make_shared<const HoldingForFluent::PlaceCheck>(
+      [](const PickPlaceWorld&, const std::string&, const Zone&) { return true; });
+  const auto pick_motions = [&](bool checked, const hpn::Fluent& wanted) {
+    DomainParams params;
+    params.pick_checks_holding_for = checked;
+    const hpn::Domain d = MakePickPlaceDomain(params);
+    const hpn::Goal goal({wanted});
+    auto ops = Achievers(d, "Pick", wanted, goal, *w);
+    EXPECT_EQ(ops.size(), 1u);
+    if (ops.empty()) return -1;
+    hpn::Bindings b;
+    b.Add(kGraspSuggestor, hpn::Candidate{"g", 0.0, *m.grasp});
+    hpn::CandidateStream stream = ops[0].suggestors[1].suggest({*w, goal, ops[0], b});
+    int n = 0;
+    while (stream()) ++n;
+    return n;
+  };
+  const hpn::Fluent for_far = HoldingFor("thing1", Zone::Named("far"), check);
+  EXPECT_EQ(pick_motions(true, for_far), 0);
+  EXPECT_EQ(pick_motions(false, for_far), 1);
+  EXPECT_EQ(pick_motions(true, Holding("thing1")), 1);
+  const hpn::Fluent for_back = HoldingFor("thing1", Zone::Named("loc_back"), check);
+  EXPECT_EQ(pick_motions(true, for_back), 1) << "picked from the front, the box fits the free back";
+}
+
 TEST(OperatorsTest, ClearOnlyWhenNotTrueWithTheCurrentOccluders) {
   const auto w = MakeWorld(SwapScene());
   const hpn::Domain d = MakePickPlaceDomain();
