@@ -205,20 +205,31 @@ bool ParkingSpaceGenerator::InSight(const worldmodel::ObjectModel& moved,
   const Eigen::Vector3d centre = moved.box.center();
   const auto [pan, tilt] = worldmodel::HeadAnglesToLookAt(torso, centre);
   const Eigen::Vector3d eye = worldmodel::NarrowStereoOpticalPose(torso, pan, tilt).translation();
-  const double half_height = moved.box.half_extents().z();
   Eigen::Vector3d towards = eye - centre;
   towards.z() = 0.0;
   const double flat = towards.norm();
   if (flat > 1e-9) towards /= flat;
-  // The top centre, and the middle of the side that faces the camera (its bounding box's
-  // support towards the camera, at half height).
+  // Points on the top (a 3 x 3 grid over 60 % of it) and across the middle of the side that faces
+  // the camera (its bounding box's support towards the camera, at half height).
+  const Eigen::Matrix3d& R = moved.box.pose().linear();
+  const Eigen::Vector3d he = moved.box.half_extents();
+  std::vector<Eigen::Vector3d> targets;
+  for (int i = -1; i <= 1; ++i) {
+    for (int j = -1; j <= 1; ++j) {
+      targets.push_back(centre + R * Eigen::Vector3d(0.6 * i * he.x(), 0.6 * j * he.y(), he.z()));
+    }
+  }
   const Eigen::Vector3d side = moved.box.Support(towards) - centre;
-  const std::array<Eigen::Vector3d, 2> targets = {
-      centre + Eigen::Vector3d(0.0, 0.0, half_height),
-      centre +
-          Eigen::Vector3d(towards.dot(side) * towards.x(), towards.dot(side) * towards.y(), 0.0)};
+  const Eigen::Vector3d facing =
+      centre + Eigen::Vector3d(towards.dot(side) * towards.x(), towards.dot(side) * towards.y(), 0);
+  const Eigen::Vector3d across(-towards.y(), towards.x(), 0.0);
+  const double lateral = 0.6 * std::min(he.x(), he.y());
+  for (int k = -1; k <= 1; ++k) targets.push_back(facing + k * lateral * across);
   worldmodel::CollisionExceptions near = except;
   near.ignore_stereo_points = true;
+  const int allowed_hidden = static_cast<int>(
+      std::floor((1.0 - params_.min_sight_fraction) * static_cast<double>(targets.size()) + 1e-9));
+  int hidden = 0;
   for (const Eigen::Vector3d& target : targets) {
     const Eigen::Vector3d ray = target - eye;
     const double length = ray.norm();
@@ -228,7 +239,8 @@ bool ParkingSpaceGenerator::InSight(const worldmodel::ObjectModel& moved,
     for (double s = 0.0; s <= stop; s += params_.sight_step_m) {
       const bool close = length - s < 2 * params_.sight_near_m;
       if (world_.model().collision_map.CheckPoint(eye + s * unit, close ? near : except)) {
-        return false;
+        if (++hidden > allowed_hidden) return false;
+        break;
       }
     }
   }

@@ -34,12 +34,14 @@ struct ParkingParams {
   /// Free height above the object: keeps spots out of the cabinet and under nothing.
   double headroom_m = 0.25;
   /// A parked object must be seen again (its position confirmed, its next pick planned on a
-  /// fresh look): the sight lines from the narrow-stereo camera, pointed at the spot, to the
-  /// object's top centre and to the middle of its side facing the camera must be free in the
-  /// collision map (known objects and laser cells; stereo points only farther than
-  /// sight_near_m from the object, where table-top strays do not lie) up to sight_near_m short
-  /// of the object, checked every sight_step_m. A spot behind the cabinet's wall is turned down.
+  /// fresh look): of the sight lines from the narrow-stereo camera, pointed at the spot, to
+  /// points on the object (a 3 x 3 grid over its top, three across the middle of the side that
+  /// faces the camera), at least min_sight_fraction must be free in the collision map (known
+  /// objects and laser cells; stereo points only farther than 2 sight_near_m from the object,
+  /// where table-top strays do not lie) up to sight_near_m short of the object, checked every
+  /// sight_step_m. A spot behind the cabinet's wall, or seen past its corner, is turned down.
   bool require_line_of_sight = true;
+  double min_sight_fraction = 0.75;
   double sight_step_m = 0.01;
   double sight_near_m = 0.03;
   /// Forward grasps of the object at the spot tried for reachability, and IK solutions of each.
