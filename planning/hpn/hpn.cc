@@ -112,6 +112,7 @@ HpnResult Hpn::Run(const Goal& goal, Executor& executor) {
   executor_ = &executor;
   result_ = &result;
   cache_ = std::make_unique<PlanningCache>();
+  failed_refinements_.clear();
   const Outcome outcome = Achieve(goal, Abstraction(), 0, 0);
   result.success = outcome.kind == Outcome::Kind::kAchieved;
   result.status = result.success ? HpnStatus::kSuccess : outcome.status;
@@ -137,8 +138,10 @@ Hpn::Outcome Hpn::Achieve(const Goal& goal, const Abstraction& abstraction, int 
   std::set<std::string> excluded;
   for (int attempt = 0;; ++attempt) {
     Emit(ProgressKind::kPlanning, depth, abstraction, goal, {}, {}, tree_parent);
+    std::set<std::string> avoid = excluded;
+    avoid.insert(failed_refinements_.begin(), failed_refinements_.end());
     const SearchResult search = SearchPlan(domain_, executor_->CurrentWorld(), goal, abstraction,
-                                           params_.search, cache_.get(), excluded);
+                                           params_.search, cache_.get(), avoid);
     run.stats.search.Add(search.stats);
     if (static_cast<int>(run.stats.by_depth.size()) <= depth) run.stats.by_depth.resize(depth + 1);
     run.stats.by_depth[depth].Add(search.stats);
@@ -227,6 +230,7 @@ Hpn::Outcome Hpn::Achieve(const Goal& goal, const Abstraction& abstraction, int 
         ExecutionResult executed = executor_->Execute(primitive);
         run.stats.execution_time_s += SecondsSince(start);
         cache_->Clear();  // the world has changed
+        failed_refinements_.clear();
         tree.Record(node, PlanTreeEventKind::kExecuted, primitive.Describe());
         if (!executed.success) tree.Record(node, PlanTreeEventKind::kFailed, executed.message);
         Emit(ProgressKind::kExecuted, depth, abstraction, goal, StepText(instance),
@@ -249,6 +253,11 @@ Hpn::Outcome Hpn::Achieve(const Goal& goal, const Abstraction& abstraction, int 
           // here (e.g. its suggestor's candidate fails deeper), so the replan must not use it
           // again. After the world has changed, the same step may well work.
           if (run.executed.size() == executed_before) excluded.insert(instance.Label());
+          // Whatever ran on the way, the step cannot be refined in the world as it is now: no
+          // level (this one's replan, or a caller's after this level gives up) plans it again
+          // before the world changes. (The goals it would be refined for differ in detail from
+          // level to level, a knowledge fluent more or less; what fails is the step itself.)
+          failed_refinements_.insert(instance.Label());
           replan_reason = "refining " + StepText(instance) + " failed: " + sub.reason;
           replan_node = node;
           last_step = k;

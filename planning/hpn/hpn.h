@@ -2,6 +2,7 @@
 
 #include <functional>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -110,7 +111,8 @@ struct HpnResult {
 /// pre-image of the plan the world is in and continues from there (so steps whose results
 /// already hold are skipped); when the world is in none, or a refinement finds no plan, it
 /// replans at that level (a step whose refinement failed before anything was executed is
-/// excluded from the replan, so the search backtracks to other candidates), up to
+/// excluded from the replan, so the search backtracks to other candidates; and until the next
+/// primitive runs, no level plans a step whose refinement failed again), up to
 /// HpnParams::max_replans times over the run. Non-copyable; keeps a reference to `domain`.
 class Hpn {
  public:
@@ -143,6 +145,9 @@ class Hpn {
   Executor* executor_ = nullptr;
   HpnResult* result_ = nullptr;
   std::unique_ptr<PlanningCache> cache_;
+  /// Labels of the steps whose refinement failed in the current world; emptied when a primitive
+  /// runs.
+  std::set<std::string> failed_refinements_;
 };
 
 }  // namespace pickplace::planning::hpn

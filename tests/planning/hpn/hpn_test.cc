@@ -1,6 +1,7 @@
 #include "planning/hpn/hpn.h"
 
 #include <algorithm>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -167,6 +168,38 @@ TEST(HpnTest, BacktracksToTheNextCandidateWhenARefinementFails) {
       std::any_of(failed.begin(), failed.end(), [](const PlanTreeNode* n) { return n->failed; }));
   EXPECT_FALSE(Nodes(result.tree, "Remove(b, 3..3) [park 6]").empty());
   EXPECT_EQ(counters.suggest_calls, result.stats.search.suggestor_calls);
+}
+
+// The wall at 2 shows only at level 3, after the move to it has run: the refinement of
+// Place(b, 2) fails in a world its own move made. No level plans it again before the world
+// changes (the caller's replan backtracks to park 6 at once); the run reaches the goal.
+TEST(HpnTest, AStepWhoseRefinementFailedIsNotPlannedAgainInTheSameWorld) {
+  ToyOptions options;
+  options.parking = {2, 6};
+  options.open_level = 3;
+  const Domain domain = MakeToyDomain(options);
+  ToyWorld start = Start({{"a", 1}, {"b", 3}});
+  start.walls = {2};
+  ToyExecutor executor(start);
+  Hpn hpn(domain);
+  const HpnResult result = hpn.Run(Goal{At("a", 3)}, executor);
+  ASSERT_TRUE(result.success) << result.reason;
+  EXPECT_EQ(executor.world().position.at("b"), 6);
+  EXPECT_EQ(executor.world().position.at("a"), 3);
+  // Place(b, 2) is planned once at each level it is refined at (0, 1, 2): after the failure it
+  // is never planned again in that world; each level reports the failure once.
+  std::map<int, int> per_level;
+  for (const PlanTreeNode* n : Nodes(result.tree, "Place(b, 2)")) {
+    ++per_level[n->level];
+    EXPECT_TRUE(n->failed);
+  }
+  EXPECT_EQ(per_level, (std::map<int, int>{{0, 1}, {1, 1}, {2, 1}}));
+  ASSERT_EQ(result.replans.size(), 3u);
+  for (const ReplanRecord& replan : result.replans) {
+    EXPECT_NE(replan.reason.find("refining Place(b, 2)"), std::string::npos) << replan.reason;
+  }
+  EXPECT_EQ(executor.log(), (Log{"Move(3)", "Pick(b)", "Move(2)", "Move(6)", "Place(b,6)",
+                                 "Move(1)", "Pick(a)", "Move(3)", "Place(a,3)"}));
 }
 
 // b falls into the target cell while the robot walks to a: the world is in no pre-image of the

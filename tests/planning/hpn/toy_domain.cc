@@ -321,35 +321,37 @@ Domain MakeToyDomain(const ToyOptions& options, ToyCounters* counters) {
          return ops;
        }});
 
-  domain.schemas.push_back({"Place", [hier](const Fluent& fluent, const Goal&, const World&) {
-                              std::vector<Operator> ops;
-                              const auto* at = fluent.As<AtFluent>();
-                              if (at == nullptr) return ops;
-                              const std::string x = at->object();
-                              const int p = at->cell();
-                              Operator op;
-                              op.name = "Place";
-                              op.args = {x, std::to_string(p)};
-                              op.results = {fluent};
-                              op.side_effects = {Holding(kNothing), RobotAt(p)};
-                              op.primitive = "Place";
-                              op.max_level = hier ? 2 : 0;
-                              // An abstract Place stands for a pick, a move and a place: costed
-                              // so, it is not worth using for its side effects alone.
-                              op.cost = hier ? 3.0 : 1.0;
-                              op.preconditions = [x, p, hier](const LevelQuery& q) {
-                                std::vector<Fluent> pre;
-                                if (q.level >= 1 || !hier) pre.push_back(ClearCells(p, p, {x}));
-                                if (q.level >= 2 || !hier) {
-                                  pre.push_back(Holding(x));
-                                  pre.push_back(RobotAt(p));
-                                  pre.push_back(CellOpen(p));
-                                }
-                                return pre;
-                              };
-                              ops.push_back(std::move(op));
-                              return ops;
-                            }});
+  const int open_level = options.open_level;
+  domain.schemas.push_back(
+      {"Place", [hier, open_level](const Fluent& fluent, const Goal&, const World&) {
+         std::vector<Operator> ops;
+         const auto* at = fluent.As<AtFluent>();
+         if (at == nullptr) return ops;
+         const std::string x = at->object();
+         const int p = at->cell();
+         Operator op;
+         op.name = "Place";
+         op.args = {x, std::to_string(p)};
+         op.results = {fluent};
+         op.side_effects = {Holding(kNothing), RobotAt(p)};
+         op.primitive = "Place";
+         op.max_level = hier ? std::max(2, open_level) : 0;
+         // An abstract Place stands for a pick, a move and a place: costed
+         // so, it is not worth using for its side effects alone.
+         op.cost = hier ? 3.0 : 1.0;
+         op.preconditions = [x, p, hier, open_level](const LevelQuery& q) {
+           std::vector<Fluent> pre;
+           if (q.level >= 1 || !hier) pre.push_back(ClearCells(p, p, {x}));
+           if (q.level >= 2 || !hier) {
+             pre.push_back(Holding(x));
+             pre.push_back(RobotAt(p));
+           }
+           if (q.level >= open_level || !hier) pre.push_back(CellOpen(p));
+           return pre;
+         };
+         ops.push_back(std::move(op));
+         return ops;
+       }});
 
   const double abstract_cost = options.abstract_cost;
   domain.schemas.push_back(

@@ -53,6 +53,9 @@ struct ToyOptions {
   std::vector<int> parking = {6, 7};  ///< SuggestParking's candidates, in order
   std::vector<double> parking_cost;   ///< their costs (default 0)
   double abstract_cost = 1.0;         ///< cost of Clear and Remove
+  /// The level from which Place needs CellOpen (its other level-2 preconditions stay at 2): at 3,
+  /// a place onto a wall is found impossible only after the move to it has run.
+  int open_level = 2;
 };
 
 /// What the domain's suggestors and schemas were asked, counted by the tests' own code.
