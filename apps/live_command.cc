@@ -49,8 +49,9 @@ int RunLive(const std::vector<std::string>& args) {
   p.AddOption("max-replans", "N", "replans allowed while executing a goal", "5");
   p.AddOption("seed", "N", "seed of the motion planner", "1");
   p.AddOption("time-scale", "F",
-              "multiply the motion planners' time limits and the waits for controllers and "
-              "fresh sensor data by F (for slow builds such as the sanitizers)",
+              "multiply the motion planners' time limits and the waits for controllers, "
+              "fresh sensor data and laser scans' transforms by F (for slow builds such as the "
+              "sanitizers)",
               "1");
   p.AddFlag("quiet", "print nothing but errors");
   p.Parse(rest);
@@ -72,6 +73,9 @@ int RunLive(const std::vector<std::string>& args) {
   }
   options.command_timeout_s *= time_scale;
   options.sensor_timeout_s *= time_scale;
+  // Under a sanitizer the simulator's scans come this many times slower: each waits as many
+  // times longer for its transform before the sweep assembly drops it.
+  options.scan_tf_timeout_s *= time_scale;
 
   LivePlanningOptions planning;
   planning.regions_base = worldmodel::RegionsInBase(worldmodel::LoadScene(p.Get("scene")));
@@ -94,11 +98,12 @@ int RunLive(const std::vector<std::string>& args) {
   if (!options.quiet) {
     std::printf(
         "live: %zu stereo clouds received, %zu updates, %zu dropped while busy, %zu tf failures, "
-        "%zu laser sweeps; latency cloud -> collision map: median %.1f ms, p90 %.1f ms "
+        "%zu laser sweeps (%zu scans, %zu dropped); latency cloud -> collision map: median %.1f "
+        "ms, p90 %.1f ms "
         "(from the cloud's stamp %.1f ms); Perception::Update median %.1f ms; the rest: queue "
         "%.1f, conversion %.1f, tf %.1f, map publishing %.1f ms (then markers and JSON %.1f ms)\n",
-        s.stereo_received, s.updates, s.stereo_dropped, s.tf_failures, s.sweeps,
-        s.median_latency_ms, s.p90_latency_ms, s.median_age_ms, s.median_update_ms,
+        s.stereo_received, s.updates, s.stereo_dropped, s.tf_failures, s.sweeps, s.scans_used,
+        s.scans_dropped, s.median_latency_ms, s.p90_latency_ms, s.median_age_ms, s.median_update_ms,
         s.median_queue_ms, s.median_convert_ms, s.median_tf_ms, s.median_publish_ms,
         s.median_after_ms);
   }
@@ -110,6 +115,8 @@ int RunLive(const std::vector<std::string>& args) {
     j.Value("stereo_dropped", s.stereo_dropped);
     j.Value("tf_failures", s.tf_failures);
     j.Value("sweeps", s.sweeps);
+    j.Value("scans_used", s.scans_used);
+    j.Value("scans_dropped", s.scans_dropped);
     j.Value("median_latency_ms", s.median_latency_ms);
     j.Value("p90_latency_ms", s.p90_latency_ms);
     j.Value("median_update_ms", s.median_update_ms);

@@ -98,6 +98,12 @@ trajectory_msgs::JointTrajectory SingleJointsTrajectory(const std::vector<std::s
   return t;
 }
 
+SweepAssemblerParams ScanAssemblerParams(const LiveNodeOptions& options) {
+  SweepAssemblerParams params;
+  params.tf_timeout_s = options.scan_tf_timeout_s;
+  return params;
+}
+
 // The node's state; callbacks run on the spinner thread, updates on the caller's, planning on
 // the planning thread (through the LiveRobot interface).
 class LiveNode : public LiveRobot {
@@ -108,7 +114,7 @@ class LiveNode : public LiveRobot {
         pnh_("~"),
         tf_(::ros::Duration(30.0)),
         listener_(tf_, nh_),
-        assembler_(tf_),
+        assembler_(tf_, ScanAssemblerParams(options_)),
         perception_(std::make_unique<pipeline::Perception>(options_.perception)) {
     pnh_.param("dump_dir", options_.dump_dir, options_.dump_dir);
     pnh_.param("laser_cloud_topic", options_.laser_cloud_topic, options_.laser_cloud_topic);
@@ -181,6 +187,8 @@ class LiveNode : public LiveRobot {
     {
       std::lock_guard<std::mutex> lock(laser_mutex_);
       stats_.sweeps = sweeps_;
+      stats_.scans_used = assembler_.scans_used();
+      stats_.scans_dropped = assembler_.scans_dropped();
     }
     return stats_;
   }

@@ -26,7 +26,11 @@ struct LiveNodeOptions {
   std::string joint_states_topic = "/joint_states";
   std::string dump_dir = "out/live";  ///< where ~dump_collision_map writes
   double tf_wait_s = 0.3;             ///< how long a cloud waits for its transform
-  std::size_t max_updates = 0;        ///< stop after this many updates (0: until shutdown)
+  /// How long a tilting-laser scan waits for its transform, in scan time against the newest scan
+  /// (SweepAssemblerParams::tf_timeout_s). A scan's end needs the transform of the next tick, so
+  /// this must exceed the scan period: a slow build (`live --time-scale`) scales it.
+  double scan_tf_timeout_s = 0.5;
+  std::size_t max_updates = 0;  ///< stop after this many updates (0: until shutdown)
   /// Send the planned primitives to the controllers (LiveRobot::executes); otherwise they are
   /// only published on /pickplace/planned_trajectory.
   bool execute = false;
@@ -45,6 +49,10 @@ struct LiveNodeStats {
   std::size_t stereo_dropped = 0;  ///< arrived while the previous one was still being processed
   std::size_t tf_failures = 0;
   std::size_t sweeps = 0;
+  /// Tilting-laser scans that went into sweeps, and scans dropped (out of order, or no
+  /// transform in time: SweepAssemblerParams::tf_timeout_s).
+  std::size_t scans_used = 0;
+  std::size_t scans_dropped = 0;
   double median_latency_ms = 0.0;  ///< cloud arrival -> collision map published
   double p90_latency_ms = 0.0;
   /// Header stamp (when the sensor took it) -> collision map published: includes transport and

@@ -5,6 +5,7 @@
 // live node publishes (or one of its inputs), with the message type the display needs.
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -99,12 +100,13 @@ struct Listener {
 const std::vector<std::string> kFinal = {
     "planned:", "no plan:", "bad goal:", "done:", "failed:", "planning failed:"};
 
-// The live node and the simulator, started as a user would; stopped with SIGINT (killed when
-// the test stops before Stop).
+// The live node and the simulator, started as a user would; stopped with SIGINT (Stop, or on
+// destruction when the test stopped before Stop; killed when they do not exit).
 struct LiveLoop {
   fs::path dir;
   pid_t sim = -1, live = -1;
   ChildGuard sim_guard{&sim}, live_guard{&live};
+  bool stopped = false;
 
   LiveLoop(const std::string& name, bool execute) {
     dir = RosTestDir() / name;
@@ -120,12 +122,21 @@ struct LiveLoop {
     }
     live = Spawn(live_args, dir / "live.log");
   }
+  // A test that stopped before Stop (a failed ASSERT): the nodes get SIGINT, so that they write
+  // out their logs (block-buffered in the files), which are printed.
+  ~LiveLoop() {
+    if (stopped) return;
+    InterruptAndWait(live, 30.0);
+    InterruptAndWait(sim, 20.0);
+    std::printf("the nodes' logs after the test stopped early:\n%s\n", Logs().c_str());
+  }
   std::string Logs() const {
     return "live.log:\n" + ReadFile(dir / "live.log") + "\nsim.log:\n" + ReadFile(dir / "sim.log");
   }
   // SIGINT to both; expects both to exit with 0, without a sanitizer report, and to leave no
   // process behind.
   void Stop() {
+    stopped = true;
     EXPECT_EQ(InterruptAndWait(live, 60.0), 0) << ReadFile(dir / "live.log");
     EXPECT_EQ(InterruptAndWait(sim, 20.0), 0) << ReadFile(dir / "sim.log");
     EXPECT_TRUE(WaitFor([&] { return GroupGone(live) && GroupGone(sim); }, 10.0))
@@ -325,8 +336,10 @@ TEST(LivePlanning, ExecutesAPickAndPlaceOnTheSimulator) {
   if (kSlowdown > 1) {
     // Measured under TSan on 2 cores: sim-node published /tilt_scan at 1.3-1.8 Hz (its loop
     // shares the cores with the re-simulation, the live node's perception and the planner),
-    // so after the pick no fresh sweep came within 400 s. SigintWhileExecutingStopsCleanly
-    // runs the executing node (a pick sent to the controllers, SIGINT while it waits).
+    // so after the pick no fresh sweep came within 400 s; with the scans' tf wait scaled
+    // (--time-scale, no scan dropped) still none within 1000 s after the grasp (17.6 min, 6
+    // sweeps assembled from 1568 scans). SigintWhileExecutingStopsCleanly runs the executing
+    // node (a pick sent to the controllers, SIGINT while it waits).
     GTEST_SKIP() << "a whole pick and place takes too long under ThreadSanitizer";
   }
   const auto regions = worldmodel::RegionsInBase(worldmodel::LoadScene(PICKPLACE_SCENE));

@@ -92,8 +92,10 @@ inline int InterruptAndWait(pid_t pid, double timeout_s) {
   return -1;
 }
 
-/// On scope exit, kills a child's process group and reaps the child unless it was reaped
-/// already (InterruptAndWait): the children of a test that stopped at a failed ASSERT.
+/// On scope exit, stops a child unless it was reaped already (InterruptAndWait): the children
+/// of a test that stopped at a failed ASSERT. SIGINT first, so that the node flushes its log
+/// (its output to a file is block-buffered, and a SIGKILL loses it); then its process group is
+/// killed.
 class ChildGuard {
  public:
   explicit ChildGuard(pid_t* pid) : pid_(pid) {}
@@ -101,8 +103,8 @@ class ChildGuard {
   ChildGuard& operator=(const ChildGuard&) = delete;
   ~ChildGuard() {
     if (*pid_ <= 0 || waitpid(*pid_, nullptr, WNOHANG) != 0) return;
+    InterruptAndWait(*pid_, 30.0);
     kill(-*pid_, SIGKILL);
-    waitpid(*pid_, nullptr, 0);
   }
 
  private:
