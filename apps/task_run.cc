@@ -693,6 +693,7 @@ TaskOutcome RunTask(const TaskConfig& cfg) {
   j.Value("primitives", st.primitives);
   j.Value("skipped", st.skipped);
   j.Value("replans", st.replans);
+  j.Value("replan_episodes", st.replan_episodes);
   j.Value("motions_planned", domain_stats.motions_planned);
   j.Value("motion_memo_hits", domain_stats.motion_memo_hits);
   j.Value("motions_failed", domain_stats.motions_failed);

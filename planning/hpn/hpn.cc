@@ -113,12 +113,15 @@ HpnResult Hpn::Run(const Goal& goal, Executor& executor) {
   result_ = &result;
   cache_ = std::make_unique<PlanningCache>();
   failed_refinements_.clear();
+  replan_episodes_ = 0;
+  executed_at_last_replan_ = 0;
   const Outcome outcome = Achieve(goal, Abstraction(), 0, 0);
   result.success = outcome.kind == Outcome::Kind::kAchieved;
   result.status = result.success ? HpnStatus::kSuccess : outcome.status;
   result.reason = outcome.reason;
   result.stats.primitives = static_cast<int>(result.executed.size());
   result.stats.replans = static_cast<int>(result.replans.size());
+  result.stats.replan_episodes = replan_episodes_;
   result.stats.total_time_s = SecondsSince(start);
   executor_ = nullptr;
   result_ = nullptr;
@@ -274,13 +277,21 @@ Hpn::Outcome Hpn::Achieve(const Goal& goal, const Abstraction& abstraction, int 
       const PlanTreeNode& node = tree.node(ids[k - 1]);
       if (!node.executed && !node.refined && !node.skipped) tree.MarkAbandoned(ids[k - 1]);
     }
-    if (static_cast<int>(run.replans.size()) >= params_.max_replans) {
+    const bool new_episode = run.replans.empty() || run.executed.size() != executed_at_last_replan_;
+    if ((new_episode && replan_episodes_ >= params_.max_replans) ||
+        static_cast<int>(run.replans.size()) >= params_.max_total_replans) {
       tree.Record(replan_node, PlanTreeEventKind::kFailed,
                   "replan limit reached: " + replan_reason);
+      const std::string limit =
+          new_episode && replan_episodes_ >= params_.max_replans
+              ? "replan limit (" + std::to_string(params_.max_replans) + ")"
+              : "replan limit (" + std::to_string(params_.max_total_replans) + " replans in all)";
       return {Outcome::Kind::kFatal, HpnStatus::kReplanLimit,
-              "replan limit (" + std::to_string(params_.max_replans) + ") reached at depth " +
-                  std::to_string(depth) + " for " + goal.Name() + ": " + replan_reason};
+              limit + " reached at depth " + std::to_string(depth) + " for " + goal.Name() + ": " +
+                  replan_reason};
     }
+    if (new_episode) ++replan_episodes_;
+    executed_at_last_replan_ = run.executed.size();
     tree.Record(replan_node, PlanTreeEventKind::kReplanned, replan_reason);
     run.replans.push_back(
         ReplanRecord{depth, goal.Name(), abstraction.Describe(), replan_reason, replan_node});

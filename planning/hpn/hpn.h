@@ -18,8 +18,13 @@ namespace pickplace::planning::hpn {
 /// Parameters of an HPN run.
 struct HpnParams {
   SearchParams search;  ///< every regression search
-  /// Replans allowed over the whole run; one more failure ends the run with kReplanLimit.
+  /// Replanning episodes allowed over the whole run; one more ends the run with kReplanLimit. A
+  /// replan starts an episode unless it follows the previous replan with no primitive executed in
+  /// between: a refinement failure climbing the levels (one replan per level, each backtracking
+  /// to the step's next candidate) is one episode.
   int max_replans = 5;
+  /// Replans of any kind allowed over the run (a bound on the climbs themselves).
+  int max_total_replans = 40;
   /// Deepest refinement (0 = the top plan); deeper ends the run with kDepthLimit.
   int max_depth = 40;
   /// Steps in a row a plan may take without moving the world past the pre-image it was in
@@ -89,6 +94,7 @@ struct HpnStatistics {
   int primitives = 0;
   int skipped = 0;
   int replans = 0;
+  int replan_episodes = 0;        ///< what HpnParams::max_replans bounds
   double execution_time_s = 0.0;  ///< wall-clock time inside Executor::Execute
   double total_time_s = 0.0;      ///< wall-clock time of the run
 };
@@ -113,7 +119,7 @@ struct HpnResult {
 /// replans at that level (a step whose refinement failed before anything was executed is
 /// excluded from the replan, so the search backtracks to other candidates; and until the next
 /// primitive runs, no level plans a step whose refinement failed again), up to
-/// HpnParams::max_replans times over the run. Non-copyable; keeps a reference to `domain`.
+/// HpnParams::max_replans episodes over the run. Non-copyable; keeps a reference to `domain`.
 class Hpn {
  public:
   explicit Hpn(const Domain& domain, HpnParams params = {});
@@ -148,6 +154,8 @@ class Hpn {
   /// Labels of the steps whose refinement failed in the current world; emptied when a primitive
   /// runs.
   std::set<std::string> failed_refinements_;
+  int replan_episodes_ = 0;
+  std::size_t executed_at_last_replan_ = 0;
 };
 
 }  // namespace pickplace::planning::hpn

@@ -172,7 +172,8 @@ TEST(HpnTest, BacktracksToTheNextCandidateWhenARefinementFails) {
 
 // The wall at 2 shows only at level 3, after the move to it has run: the refinement of
 // Place(b, 2) fails in a world its own move made. No level plans it again before the world
-// changes (the caller's replan backtracks to park 6 at once); the run reaches the goal.
+// changes (the caller's replan backtracks to park 6 at once); the run reaches the goal, and the
+// failure's climb through the levels counts as one replanning episode.
 TEST(HpnTest, AStepWhoseRefinementFailedIsNotPlannedAgainInTheSameWorld) {
   ToyOptions options;
   options.parking = {2, 6};
@@ -200,6 +201,20 @@ TEST(HpnTest, AStepWhoseRefinementFailedIsNotPlannedAgainInTheSameWorld) {
   }
   EXPECT_EQ(executor.log(), (Log{"Move(3)", "Pick(b)", "Move(2)", "Move(6)", "Place(b,6)",
                                  "Move(1)", "Pick(a)", "Move(3)", "Place(a,3)"}));
+  // The climb through the levels is one replanning episode: one episode allowed is enough, while
+  // a bound of two replans in all stops it.
+  EXPECT_EQ(result.stats.replan_episodes, 1);
+  HpnParams one;
+  one.max_replans = 1;
+  ToyExecutor again(start);
+  EXPECT_TRUE(Hpn(domain, one).Run(Goal{At("a", 3)}, again).success);
+  HpnParams two_in_all;
+  two_in_all.max_total_replans = 2;
+  ToyExecutor stopped(start);
+  const HpnResult bounded = Hpn(domain, two_in_all).Run(Goal{At("a", 3)}, stopped);
+  EXPECT_FALSE(bounded.success);
+  EXPECT_NE(bounded.reason.find("replan limit (2 replans in all)"), std::string::npos)
+      << bounded.reason;
 }
 
 // b falls into the target cell while the robot walks to a: the world is in no pre-image of the
