@@ -228,7 +228,11 @@ worldmodel::WorldModel PrimitiveRunner::Perceive(const pipeline::SensorFrame& fr
   // first; one of the other kind (a can seen at the edge of the view, or half hidden, can look
   // like a box) counts kind_mismatch_m farther. Perception's own ids are not relied on: it reuses
   // the id of an object that left its view for whatever it sees next.
-  const std::vector<worldmodel::ObjectModel>& known = objects_;
+  // The objects lost earlier (not seen where they were believed to be) come after the current
+  // ones: matched, they are found again; unmatched, they stay lost.
+  std::vector<worldmodel::ObjectModel> known = objects_;
+  const std::size_t current = known.size();
+  known.insert(known.end(), lost_.begin(), lost_.end());
   std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
   for (std::size_t i = 0; i < r.world.objects.size(); ++i) {
     for (std::size_t k = 0; k < known.size(); ++k) {
@@ -267,7 +271,11 @@ worldmodel::WorldModel PrimitiveRunner::Perceive(const pipeline::SensorFrame& fr
   }
   // Known objects not seen now: remembered where they were when the camera cannot see that place.
   bool remembered = false;
-  for (std::size_t k = 0; k < known.size(); ++k) {
+  std::vector<worldmodel::ObjectModel> still_lost;
+  for (std::size_t k = current; k < known.size(); ++k) {
+    if (!known_matched[k]) still_lost.push_back(known[k]);
+  }
+  for (std::size_t k = 0; k < current; ++k) {
     if (known_matched[k]) continue;
     const worldmodel::ObjectModel& old = known[k];
     bool covered = false;  // something else is seen there now
@@ -287,8 +295,10 @@ worldmodel::WorldModel PrimitiveRunner::Perceive(const pipeline::SensorFrame& fr
       remembered = true;
     } else {
       r.world.notes.push_back(old.id + " was not seen where it was believed to be");
+      still_lost.push_back(old);
     }
   }
+  lost_ = std::move(still_lost);
   for (std::size_t k = 0; k < known.size(); ++k) {
     if (known_matched[k]) slipped_.erase(known[k].id);  // seen again
   }

@@ -164,6 +164,10 @@ class PrimitiveRunner {
   double head_pan_ = 0.0;
   double head_tilt_ = 0.0;
   std::vector<worldmodel::ObjectModel> objects_;
+  /// Known objects that were not seen where they were believed to be (a view blocked for one
+  /// frame, a segmentation that missed them): an object seen there again takes its id back, so
+  /// that the goal's objects keep their names.
+  std::vector<worldmodel::ObjectModel> lost_;
   std::set<std::string> known_ids_;  // every id handed out so far
   /// The picked object's model at the time of the pick.
   std::optional<worldmodel::ObjectModel> picked_;

@@ -1,5 +1,7 @@
 #include "apps/primitive_runner.h"
 
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include "drivers/sim/simulated_robot.h"
@@ -313,6 +315,69 @@ TEST(PrimitiveRunnerTest, SlipsStopsAndMissingSweepsAreFailuresWithReasonsOrNote
   EXPECT_LT((box->box.center().head<2>() - TrueCentreInBase(sim, "thing1").head<2>()).norm(),
             0.015);
   ASSERT_EQ(sim.fired_faults().size(), 2u);
+}
+
+// The simulated robot, but the stereo points inside `hide` (base_link) are flattened onto the
+// table in the next `frames` stereo frames: an object in view that perception misses for a while.
+class HidingRobot : public drivers::Robot {
+ public:
+  explicit HidingRobot(drivers::sim::SimulatedRobot& sim) : sim_(sim) {}
+  pipeline::SensorFrame Scan() override { return Hide(sim_.Scan()); }
+  pipeline::SensorFrame LookAt(const Eigen::Vector3d& p) override { return Hide(sim_.LookAt(p)); }
+  drivers::ArmResult RunArm(const std::vector<drivers::ArmStep>& steps) override {
+    return sim_.RunArm(steps);
+  }
+  pipeline::SensorFrame Sense() override { return Hide(sim_.Sense()); }
+  pipeline::JointState Joints() const override { return sim_.Joints(); }
+
+  std::optional<worldmodel::OrientedBox> hide;
+  int frames = 0;
+
+ private:
+  pipeline::SensorFrame Hide(pipeline::SensorFrame f) {
+    if (hide && frames > 0) {
+      --frames;
+      // Flattened onto the table top under it: the camera sees table there, not a hole.
+      const double bottom = hide->center().z() - hide->half_extents().z();
+      const Eigen::Isometry3d X_sensor_base = f.stereo.X_base_sensor.inverse();
+      for (std::size_t i = 0; i < f.stereo.size(); ++i) {
+        Eigen::Vector3d p = f.stereo.PointInBase(i);
+        if (!p.allFinite() || !hide->Contains(p, 0.01)) continue;
+        p.z() = bottom;
+        f.stereo.points[i] = (X_sensor_base * p).cast<float>();
+      }
+    }
+    return f;
+  }
+  drivers::sim::SimulatedRobot& sim_;
+};
+
+// The can is in view but not seen for one frame: it is dropped ("not seen where it was believed
+// to be"); seen again, it takes its own id back instead of a new one (the goal names it).
+TEST(PrimitiveRunnerTest, AnObjectMissedForAFrameTakesItsIdBackWhenSeenAgain) {
+  drivers::sim::SimulatedRobot sim(Swap(), Fast(), 1);
+  HidingRobot robot(sim);
+  PrimitiveRunner runner(robot);
+  worldmodel::WorldModel world = runner.Start();
+  const worldmodel::ObjectModel* can = world.FindObject("thing0");
+  ASSERT_NE(can, nullptr);
+  const worldmodel::OrientedBox where = can->box;
+  robot.hide = where;
+  robot.frames = 1;
+  auto r = runner.Execute(Make(pp::kLookPrimitive, {"thing1"}), &world);
+  ASSERT_TRUE(r.success) << r.message;
+  EXPECT_EQ(world.FindObject("thing0"), nullptr);
+  const auto& notes = world.notes;
+  EXPECT_TRUE(std::any_of(notes.begin(), notes.end(), [](const std::string& n) {
+    return n.find("thing0 was not seen where it was believed to be") != std::string::npos;
+  }));
+  r = runner.Execute(Make(pp::kLookPrimitive, {"thing1"}), &world);
+  ASSERT_TRUE(r.success) << r.message;
+  const worldmodel::ObjectModel* again = world.FindObject("thing0");
+  ASSERT_NE(again, nullptr) << "seen again under its own id";
+  EXPECT_LT((again->box.center() - where.center()).norm(), 0.01);
+  EXPECT_EQ(world.objects.size(), 2u);
+  for (const auto& o : world.objects) EXPECT_TRUE(o.id == "thing0" || o.id == "thing1") << o.id;
 }
 
 TEST(PrimitiveRunnerTest, AnArmThatStopsFailsThePrimitiveAndTheArmIsReadFromTheJoints) {
