@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <stdexcept>
 #include <tuple>
 
@@ -218,6 +219,7 @@ bool PrimitiveRunner::NoteMissingSweep(const pipeline::SensorFrame& frame,
 worldmodel::WorldModel PrimitiveRunner::Perceive(const pipeline::SensorFrame& frame,
                                                  double* seconds) {
   const auto t0 = Clock::now();
+  const std::clock_t cpu0 = std::clock();
   pipeline::PerceptionResult r = perception_.Update(frame);
   if (frame.laser) {
     laser_base_ = CroppedBase(*frame.laser, params_.perception);
@@ -317,6 +319,7 @@ worldmodel::WorldModel PrimitiveRunner::Perceive(const pipeline::SensorFrame& fr
   objects_ = r.world.objects;
   const double s = std::chrono::duration<double>(Clock::now() - t0).count();
   perception_time_s_ += s;
+  perception_cpu_s_ += static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
   ++perception_updates_;
   if (seconds) *seconds = s;
   if (perceived_) perceived_(r, frame);

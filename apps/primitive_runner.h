@@ -136,6 +136,8 @@ class PrimitiveRunner {
   const std::vector<PrimitiveRecord>& records() const { return records_; }
   /// Wall-clock seconds in perception updates so far (Start included).
   double perception_time_s() const { return perception_time_s_; }
+  /// Process CPU time of the perception updates (and id keeping), seconds.
+  double perception_cpu_s() const { return perception_cpu_s_; }
   int perception_updates() const { return perception_updates_; }
   const PrimitiveRunnerParams& params() const { return params_; }
 
@@ -175,6 +177,7 @@ class PrimitiveRunner {
   Eigen::Vector3d laser_origin_base_ = Eigen::Vector3d::Zero();
   std::vector<PrimitiveRecord> records_;
   double perception_time_s_ = 0.0;
+  double perception_cpu_s_ = 0.0;
   int perception_updates_ = 0;
 };
 

@@ -638,6 +638,12 @@ TaskOutcome RunTask(const TaskConfig& cfg) {
   j.Value("perception", "wall-clock time of the perception updates (and id keeping)");
   j.EndObject();
   j.Value("planning_cpu_s", st.search.cpu_time_s);
+  // Everything planning costs: HPN outside execution (the monitor's checks too) and perception.
+  j.Value("planning_cpu_total_s", st.planning_cpu_s + executor.runner().perception_cpu_s());
+  j.BeginObject("planning_cpu_split_s");
+  j.Value("hpn_outside_execution", st.planning_cpu_s);
+  j.Value("perception", executor.runner().perception_cpu_s());
+  j.EndObject();
   j.BeginObject("truth");
   j.Value("checked_against", "the simulator's true scene (the planner never reads it)");
   j.Value("goal_holds", truth_holds);
@@ -739,6 +745,7 @@ TaskOutcome RunTask(const TaskConfig& cfg) {
   out.motion_planning_s = motion_s;
   out.perception_s = perception_s;
   out.planning_cpu_s = st.search.cpu_time_s;
+  out.planning_cpu_total_s = st.planning_cpu_s + executor.runner().perception_cpu_s();
   out.robot_s = robot_s;
   out.wall_s = wall_s;
   out.cpu_s = cpu_s;

@@ -98,7 +98,10 @@ struct TaskOutcome {
   std::vector<FaultEvent> faults;
   double task_planning_s = 0, motion_planning_s = 0, perception_s = 0;
   double planning_cpu_s = 0;  ///< HPN's search CPU time
-  double robot_s = 0;         ///< simulated robot time
+  /// All of planning's CPU time: HPN outside the execution of primitives (searches, refinements,
+  /// the monitor's checks) plus every perception update.
+  double planning_cpu_total_s = 0;
+  double robot_s = 0;  ///< simulated robot time
   double wall_s = 0, cpu_s = 0;
   std::string report_json;  ///< report.json's text (also written when TaskConfig::out is set)
   bool svg_written = false;

@@ -384,6 +384,7 @@ int RunTrials(const std::vector<std::string>& args) {
     records.EndArray();
     records.Value("forbidden_collisions", o.forbidden_collisions);
     records.Value("planning_cpu_s", o.planning_cpu_s);
+    records.Value("planning_cpu_total_s", o.planning_cpu_total_s);
     records.Value("planning_s", o.task_planning_s + o.motion_planning_s + o.perception_s);
     records.Value("robot_time_s", o.robot_s);
     records.Value("wall_time_s", o.wall_s);

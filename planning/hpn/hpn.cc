@@ -1,6 +1,7 @@
 #include "planning/hpn/hpn.h"
 
 #include <chrono>
+#include <ctime>
 #include <set>
 #include <utility>
 
@@ -107,6 +108,8 @@ void Hpn::Emit(ProgressKind kind, int depth, const Abstraction& abstraction, con
 
 HpnResult Hpn::Run(const Goal& goal, Executor& executor) {
   const Clock::time_point start = Clock::now();
+  const std::clock_t cpu_start = std::clock();
+  execution_cpu_s_ = 0.0;
   HpnResult result;
   result.tree = PlanTree(goal.Name());
   executor_ = &executor;
@@ -123,6 +126,8 @@ HpnResult Hpn::Run(const Goal& goal, Executor& executor) {
   result.stats.replans = static_cast<int>(result.replans.size());
   result.stats.replan_episodes = replan_episodes_;
   result.stats.total_time_s = SecondsSince(start);
+  result.stats.planning_cpu_s =
+      static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC - execution_cpu_s_;
   executor_ = nullptr;
   result_ = nullptr;
   cache_.reset();
@@ -230,8 +235,10 @@ Hpn::Outcome Hpn::Achieve(const Goal& goal, const Abstraction& abstraction, int 
         Emit(ProgressKind::kExecuting, depth, abstraction, goal, StepText(instance),
              primitive.Describe(), node);
         const Clock::time_point start = Clock::now();
+        const std::clock_t cpu_before = std::clock();
         ExecutionResult executed = executor_->Execute(primitive);
         run.stats.execution_time_s += SecondsSince(start);
+        execution_cpu_s_ += static_cast<double>(std::clock() - cpu_before) / CLOCKS_PER_SEC;
         cache_->Clear();  // the world has changed
         failed_refinements_.clear();
         tree.Record(node, PlanTreeEventKind::kExecuted, primitive.Describe());

@@ -96,7 +96,10 @@ struct HpnStatistics {
   int replans = 0;
   int replan_episodes = 0;        ///< what HpnParams::max_replans bounds
   double execution_time_s = 0.0;  ///< wall-clock time inside Executor::Execute
-  double total_time_s = 0.0;      ///< wall-clock time of the run
+  /// Process CPU time of the run outside Executor::Execute: every search, refinement and the
+  /// monitor's fluent checks (which may plan motions and build collision checkers).
+  double planning_cpu_s = 0.0;
+  double total_time_s = 0.0;  ///< wall-clock time of the run
 };
 
 /// The outcome of a run.
@@ -155,6 +158,7 @@ class Hpn {
   /// runs.
   std::set<std::string> failed_refinements_;
   int replan_episodes_ = 0;
+  double execution_cpu_s_ = 0.0;
   std::size_t executed_at_last_replan_ = 0;
 };
 

@@ -91,6 +91,9 @@ TEST_F(TrialsCommandTest, TwoRunsWriteTrialsJsonWhoseCountsAgreeWithItsRecords) 
     for (const auto& rp : rec["replans"]) EXPECT_FALSE(rp["reason"].as<std::string>().empty());
     EXPECT_GT(rec["wall_time_s"].as<double>(), 0.0);
     EXPECT_GE(rec["planning_cpu_s"].as<double>(), 0.0);
+    // All of planning (monitoring and perception too) holds the searches.
+    EXPECT_GE(rec["planning_cpu_total_s"].as<double>() + 1e-5, rec["planning_cpu_s"].as<double>());
+    EXPECT_GT(rec["planning_cpu_total_s"].as<double>(), 0.0);
     EXPECT_TRUE(fs::exists(dir_ / rec["report"].as<std::string>()));
   }
   EXPECT_EQ(t["successes"].as<int>(), successes);

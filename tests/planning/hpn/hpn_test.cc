@@ -381,6 +381,8 @@ TEST(HpnTest, StatisticsAddUpByDepth) {
   EXPECT_EQ(stats.primitives, 8);
   EXPECT_EQ(stats.search.searches, stats.refinements + 1);
   EXPECT_GE(stats.total_time_s, stats.search.time_s);
+  // Planning's CPU outside execution holds every search's (clock ticks of 1 us aside).
+  EXPECT_GE(stats.planning_cpu_s + 1e-5, stats.search.cpu_time_s);
 }
 
 TEST(HpnTest, DepthLimitIsReported) {
