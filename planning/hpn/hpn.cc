@@ -285,12 +285,12 @@ Hpn::Outcome Hpn::Achieve(const Goal& goal, const Abstraction& abstraction, int 
       if (!node.executed && !node.refined && !node.skipped) tree.MarkAbandoned(ids[k - 1]);
     }
     const bool new_episode = run.replans.empty() || run.executed.size() != executed_at_last_replan_;
-    if ((new_episode && replan_episodes_ >= params_.max_replans) ||
-        static_cast<int>(run.replans.size()) >= params_.max_total_replans) {
+    const bool episodes_spent = new_episode && replan_episodes_ >= params_.max_replans;
+    if (episodes_spent || static_cast<int>(run.replans.size()) >= params_.max_total_replans) {
       tree.Record(replan_node, PlanTreeEventKind::kFailed,
                   "replan limit reached: " + replan_reason);
       const std::string limit =
-          new_episode && replan_episodes_ >= params_.max_replans
+          episodes_spent
               ? "replan limit (" + std::to_string(params_.max_replans) + ")"
               : "replan limit (" + std::to_string(params_.max_total_replans) + " replans in all)";
       return {Outcome::Kind::kFatal, HpnStatus::kReplanLimit,
