@@ -307,12 +307,51 @@ worldmodel::WorldModel PrimitiveRunner::Perceive(const pipeline::SensorFrame& fr
   for (std::size_t i = 0; i < r.segmentation.objects.size() && i < r.world.objects.size(); ++i) {
     r.segmentation.objects[i].id = r.world.objects[i].id;
   }
+  // A kept sweep: the returns of objects that have moved since it was taken are phantoms.
+  if (frame.laser) {
+    sweep_objects_ = r.world.objects;
+    laser_carved_ = false;
+  } else if (!laser_base_.empty() && params_.drop_moved_from_kept_sweep) {
+    std::vector<worldmodel::Shape> moved;
+    for (auto it = sweep_objects_.begin(); it != sweep_objects_.end();) {
+      bool stayed = false;
+      for (const auto& o : r.world.objects) {
+        if (o.id == it->id && (o.box.center() - it->box.center()).norm() <= params_.sweep_moved_m) {
+          stayed = true;
+        }
+      }
+      if (stayed) {
+        ++it;
+        continue;
+      }
+      moved.push_back(it->shape());
+      r.world.notes.push_back("the kept laser sweep still showed " + it->id +
+                              " where it was: those returns are dropped");
+      it = sweep_objects_.erase(it);
+    }
+    if (!moved.empty()) {
+      const double margin = params_.perception.collision_map.laser_known_margin_m;
+      laser_base_.erase(std::remove_if(laser_base_.begin(), laser_base_.end(),
+                                       [&](const Eigen::Vector3d& p) {
+                                         for (const auto& shape : moved) {
+                                           if (worldmodel::SignedDistance(shape, p) <= margin) {
+                                             return true;
+                                           }
+                                         }
+                                         return false;
+                                       }),
+                        laser_base_.end());
+      laser_carved_ = true;
+    }
+  }
   auto& map = r.world.collision_map;
   if (renamed || remembered) map.SetKnownObjects(worldmodel::KnownObjectsOf(r.world));
   if (remembered) {
     // The remembered objects' cells belong to them, not to layers 2 and 3.
     map.SetStereoPoints(CroppedBase(frame.stereo, params_.perception));
-    if (!laser_base_.empty()) map.SetLaserPoints(laser_base_, laser_origin_base_);
+  }
+  if ((remembered || laser_carved_) && !laser_base_.empty()) {
+    map.SetLaserPoints(laser_base_, laser_origin_base_);
   }
   r.world.notes.insert(r.world.notes.end(), frame_notes_.begin(), frame_notes_.end());
   frame_notes_.clear();

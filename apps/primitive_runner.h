@@ -57,6 +57,12 @@ struct PrimitiveRunnerParams {
   /// A known object whose centre projects into a window of this half size (pixels) without a
   /// single stereo return lies in a hole of the frame: it is remembered, not forgotten.
   int hole_window_px = 8;
+  /// A kept laser sweep (the newer one did not arrive) still shows the objects where they were
+  /// when it was taken. An object that has moved more than this since (or is held now) leaves
+  /// its old returns behind as phantom laser cells; they are dropped from the kept sweep, within
+  /// the map's laser_known_margin_m of the object's old shape (metres).
+  double sweep_moved_m = 0.02;
+  bool drop_moved_from_kept_sweep = true;
 };
 
 /// Converts a planned pick or place (motion::ArmMotion) into robot steps: its segments in order,
@@ -175,6 +181,11 @@ class PrimitiveRunner {
   std::optional<worldmodel::ObjectModel> picked_;
   std::vector<Eigen::Vector3d> laser_base_;  // the last sweep, cropped, base_link
   Eigen::Vector3d laser_origin_base_ = Eigen::Vector3d::Zero();
+  /// The objects as they were perceived with the last sweep; those that moved since have their
+  /// old returns dropped from laser_base_ (then `laser_carved_`: perception's own copy of the
+  /// sweep still has them, so every map until the next sweep takes laser_base_ instead).
+  std::vector<worldmodel::ObjectModel> sweep_objects_;
+  bool laser_carved_ = false;
   std::vector<PrimitiveRecord> records_;
   double perception_time_s_ = 0.0;
   double perception_cpu_s_ = 0.0;

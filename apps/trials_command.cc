@@ -147,6 +147,9 @@ int RunTrials(const std::vector<std::string>& args) {
   p.AddOption("max-settle-error", "METRES", "settle error of placed objects drawn up to this",
               "0.008");
   p.AddFlag("keep-runs", "also write each run's report.json and plan tree into DIR/run_NNN/");
+  p.AddFlag("keep-maps",
+            "with --keep-runs, also each run's collision maps before and after (before/, after/: "
+            "collision_map.pcd, laser.bt, world.json, pictures)");
   p.AddFlag("no-gate",
             "run without the safety gate (colliding planner answers then reach the robot)");
   p.AddFlag("quiet", "print nothing but the summary line and errors");
@@ -202,6 +205,8 @@ int RunTrials(const std::vector<std::string>& args) {
   }
   const int max_replans = static_cast<int>(p.GetUint("max-replans"));
   const bool keep_runs = p.Flag("keep-runs");
+  const bool keep_maps = p.Flag("keep-maps");
+  if (keep_maps && !keep_runs) throw UsageError("--keep-maps: needs --keep-runs");
   const bool gate = !p.Flag("no-gate");
   const bool quiet = p.Flag("quiet");
   const bool verbose = p.Flag("verbose") && !quiet;
@@ -286,7 +291,7 @@ int RunTrials(const std::vector<std::string>& args) {
     std::snprintf(dir, sizeof(dir), "run_%03llu", static_cast<unsigned long long>(i));
     if (keep_runs) {
       cfg.out = out / dir;
-      cfg.write_world_outputs = false;
+      cfg.write_world_outputs = keep_maps;
       cfg.animation = false;
     }
 

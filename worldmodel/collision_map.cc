@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <unordered_map>
 #include <unordered_set>
@@ -150,6 +151,114 @@ class IndexBox {
   std::int64_t dims_[3] = {0, 0, 0};
 };
 
+// The returns of one sweep binned by their direction from the sweep's origin (azimuth and
+// elevation bins of `bin_rad`), so that the rays through a cell can be found: the free-space
+// evidence of an OctoMap built with ray casting, for the few cells that need it.
+class RayImage {
+ public:
+  template <typename Use>
+  RayImage(const std::vector<Eigen::Vector3d>& p, const Eigen::Vector3d& origin, double bin_rad,
+           Use&& use)
+      : origin_(origin), bin_(bin_rad) {
+    n_az_ = static_cast<int>(std::ceil(2.0 * M_PI / bin_rad));
+    n_el_ = static_cast<int>(std::ceil(M_PI / bin_rad));
+    std::vector<std::uint32_t> bin_of;
+    bin_of.reserve(p.size());
+    rays_.reserve(p.size());
+    for (const auto& q : p) {
+      if (!use(q)) continue;
+      const Eigen::Vector3d v = q - origin;
+      const double r = v.norm();
+      if (!(r > 1e-6)) continue;
+      const Eigen::Vector3d u = v / r;
+      rays_.push_back({u, u.cwiseInverse(), r});
+      bin_of.push_back(static_cast<std::uint32_t>(
+          Bin(AzBin(std::atan2(u.y(), u.x())), ElBin(std::asin(std::clamp(u.z(), -1.0, 1.0))))));
+    }
+    start_.assign(static_cast<std::size_t>(n_az_) * n_el_ + 1, 0);
+    for (const auto b : bin_of) ++start_[b + 1];
+    for (std::size_t b = 1; b < start_.size(); ++b) start_[b] += start_[b - 1];
+    order_.resize(rays_.size());
+    std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+    for (std::uint32_t i = 0; i < bin_of.size(); ++i) order_[fill[bin_of[i]]++] = i;
+  }
+
+  /// Over the rays through the cube of half edge `h` at `c`: `hits` end inside it, `through`
+  /// end more than `margin` beyond where they leave it.
+  void Count(const Eigen::Vector3d& c, double h, double margin, int* hits, int* through) const {
+    *hits = *through = 0;
+    const Eigen::Vector3d v = c - origin_;
+    const double d = v.norm();
+    const double reach = h * std::sqrt(3.0);
+    const double reach2 = 3.0 * h * h * (1.0 + 1e-6);
+    if (d <= 2.0 * reach) return;  // too near the origin for bins to bound it
+    const double alpha = std::asin(reach / d);
+    const double el = std::asin(std::clamp(v.z() / d, -1.0, 1.0));
+    const double az = std::atan2(v.y(), v.x());
+    const int e0 = ElBin(el - alpha), e1 = ElBin(el + alpha);
+    const double cos_el = std::cos(std::min(std::abs(el) + alpha, 0.5 * M_PI));
+    const double half_az = cos_el > 1e-3 ? alpha / cos_el : M_PI;
+    const int span =
+        half_az >= M_PI ? n_az_ : static_cast<int>(std::ceil(2.0 * half_az / bin_)) + 1;
+    const int a0 = span >= n_az_ ? 0 : AzBin(az - half_az);
+    const Eigen::Vector3d lo = c - Eigen::Vector3d::Constant(h) - origin_;
+    const Eigen::Vector3d hi = c + Eigen::Vector3d::Constant(h) - origin_;
+    for (int e = e0; e <= e1; ++e) {
+      for (int k = 0; k < std::min(span, n_az_); ++k) {
+        const int b = Bin((a0 + k) % n_az_, e);
+        for (std::uint32_t n = start_[b]; n < start_[b + 1]; ++n) {
+          const Ray& ray = rays_[order_[n]];
+          // Most rays of the window miss the cube's bounding sphere: a cheap test first.
+          const double along = v.dot(ray.u);
+          if (v.squaredNorm() - along * along > reach2) continue;
+          double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
+          bool meets = true;
+          for (int axis = 0; axis < 3 && meets; ++axis) {
+            const double u = ray.u[axis];
+            if (std::abs(u) < 1e-12) {
+              meets = lo[axis] <= 0.0 && 0.0 <= hi[axis];
+              continue;
+            }
+            const double inv = ray.inv_u[axis];
+            double ta = lo[axis] * inv, tb = hi[axis] * inv;
+            if (ta > tb) std::swap(ta, tb);
+            t0 = std::max(t0, ta);
+            t1 = std::min(t1, tb);
+            meets = t0 <= t1;
+          }
+          if (!meets) continue;
+          if (ray.r >= t0 && ray.r <= t1) {
+            ++*hits;
+          } else if (ray.r > t1 + margin) {
+            ++*through;
+          }
+        }
+      }
+    }
+  }
+
+ private:
+  struct Ray {
+    Eigen::Vector3d u, inv_u;  // direction (unit) and its inverse (infinite where 0)
+    double r;                  // range
+  };
+  int AzBin(double az) const {
+    int b = static_cast<int>(std::floor((az + M_PI) / bin_));
+    b %= n_az_;
+    return b < 0 ? b + n_az_ : b;
+  }
+  int ElBin(double el) const {
+    return std::clamp(static_cast<int>(std::floor((el + 0.5 * M_PI) / bin_)), 0, n_el_ - 1);
+  }
+  int Bin(int a, int e) const { return e * n_az_ + a; }
+
+  Eigen::Vector3d origin_;
+  double bin_;
+  int n_az_ = 1, n_el_ = 1;
+  std::vector<Ray> rays_;
+  std::vector<std::uint32_t> start_, order_;
+};
+
 // Dense bookkeeping is used up to this many cells (one byte each for the stereo layer).
 constexpr double kMaxDenseCells = 16.0 * (1 << 20);
 
@@ -286,9 +395,12 @@ struct CollisionMap::Impl {
 CollisionMap::CollisionMap(CollisionMapParams params) : params_(params) {
   if (!(params_.stereo_voxel_m > 0) || !(params_.laser_resolution_m > 0) ||
       !(params_.known_object_margin_m >= 0) || !(params_.laser_known_margin_m >= 0) ||
-      !(params_.laser_max_range_m > 0)) {
+      !(params_.laser_max_range_m > 0) || params_.laser_free_min_rays < 0 ||
+      !(params_.laser_free_ratio >= 0) || !(params_.laser_free_margin_m >= 0) ||
+      !(params_.laser_free_max_range_m >= 0)) {
     throw std::invalid_argument(
-        "collision map: voxel sizes and laser range must be positive, the margin non-negative");
+        "collision map: voxel sizes and laser range must be positive, the margins, the free-space "
+        "rays and ratio non-negative");
   }
   impl_ = std::make_unique<Impl>(params_);
 }
@@ -440,6 +552,9 @@ void CollisionMap::SetLaserPoints(const std::vector<Eigen::Vector3d>& p_base,
   const double reach = half + params_.stereo_voxel_m + 1e-9;
   const DenseVoxelBits stereo_bits(impl_->stereo);
   const auto bounds = GrownBounds(known_, params_.laser_known_margin_m);
+  // Rays are binned at a quarter of a cell's angle at 1 m: a cell's window is then a few bins.
+  std::optional<RayImage> rays;
+  const double free_range2 = params_.laser_free_max_range_m * params_.laser_free_max_range_m;
   for (const auto& key : cells) {
     const Eigen::Vector3d c(tree.keyToCoord(key[0]), tree.keyToCoord(key[1]),
                             tree.keyToCoord(key[2]));
@@ -448,6 +563,14 @@ void CollisionMap::SetLaserPoints(const std::vector<Eigen::Vector3d>& p_base,
       const auto& [lo, hi] = bounds[k];
       if ((c.array() < lo.array()).any() || (c.array() > hi.array()).any()) continue;
       covered = SignedDistance(known_[k].shape, c) <= params_.laser_known_margin_m;
+    }
+    if (!covered && params_.laser_free_min_rays > 0 &&
+        (c - sensor_origin_base).squaredNorm() <= free_range2) {
+      if (!rays) rays.emplace(p_base, sensor_origin_base, 0.5 * res, use);
+      int hits = 0, through = 0;
+      rays->Count(c, half, params_.laser_free_margin_m, &hits, &through);
+      covered =
+          through >= params_.laser_free_min_rays && through >= params_.laser_free_ratio * hits;
     }
     if (!covered) {
       impl_->laser.Insert(c);

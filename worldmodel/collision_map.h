@@ -46,6 +46,20 @@ struct CollisionMapParams {
   double laser_known_margin_m = 0.03;
   /// Laser returns farther than this from the sensor are not inserted.
   double laser_max_range_m = 8.0;
+  /// Free space seen by the sweep itself: a candidate layer-3 cell that at least
+  /// laser_free_min_rays returns passed clean through (each ending more than laser_free_margin_m
+  /// beyond the cell) and that is passed through at least laser_free_ratio times as often as a
+  /// return ends in it is free space, not an obstacle: a stray return (range noise, a mixed
+  /// pixel at an object's edge). The occupancy rule of an OctoMap built with ray casting (its
+  /// default hit and miss log-odds are 0.85 and -0.41, a ratio of 2.1), applied to one sweep,
+  /// with every ray starting at the sweep's origin. 0 rays turns it off.
+  int laser_free_min_rays = 3;
+  double laser_free_ratio = 2.0;
+  /// Three standard deviations of the laser's range noise (1 cm).
+  double laser_free_margin_m = 0.03;
+  /// Only cells within this distance of the sweep's origin are tested: the arm's working range
+  /// (the floor beyond it is most of a sweep's cells, and its rays are sparse there).
+  double laser_free_max_range_m = 1.5;
 };
 
 /// Named exceptions to collision queries, the explicit rules of DESIGN.md section 3.
@@ -93,8 +107,9 @@ class CollisionMap {
   void SetStereoPoints(const Eigen::Vector3d* p_base, std::size_t count);
   /// Replaces layer 3: inserts laser points (base_link) within laser_max_range_m of
   /// `sensor_origin_base` into an OctoMap as occupied cells, then drops cells that a stereo voxel
-  /// covers (lies in or touches) or whose centre lies within the margin of a known object. Call
-  /// after SetStereoPoints. (No free-space carving: the layer is rebuilt from each sweep.)
+  /// covers (lies in or touches) or whose centre lies within the margin of a known object, and
+  /// the cells the sweep's own rays show free (laser_free_min_rays). Call after SetStereoPoints.
+  /// Every ray is taken to start at `sensor_origin_base`.
   void SetLaserPoints(const std::vector<Eigen::Vector3d>& p_base,
                       const Eigen::Vector3d& sensor_origin_base);
 

@@ -317,6 +317,55 @@ TEST(PrimitiveRunnerTest, SlipsStopsAndMissingSweepsAreFailuresWithReasonsOrNote
   ASSERT_EQ(sim.fired_faults().size(), 2u);
 }
 
+// The sweep after a pick does not arrive, so the last one is kept, and it still shows the box
+// where it stood. Those returns are dropped from it: as laser cells they would be a phantom box
+// in the arm's way until the next sweep. The rest of the sweep stays.
+TEST(PrimitiveRunnerTest, AKeptSweepLosesTheReturnsOfAnObjectThatHasMovedSince) {
+  const auto laser_cells_at = [](const worldmodel::WorldModel& w,
+                                 const worldmodel::OrientedBox& b) {
+    int n = 0;
+    for (const auto& c : w.collision_map.LaserCellCentres()) n += b.Contains(c, 0.02) ? 1 : 0;
+    return n;
+  };
+  for (const bool drop : {true, false}) {
+    drivers::sim::SimulatedRobotParams p = Fast();
+    p.faults.missing_sweep = 3;  // Start's and the Scan's arrive; the pick's does not
+    drivers::sim::SimulatedRobot sim(Swap(), p, 1);
+    PrimitiveRunnerParams params;
+    params.drop_moved_from_kept_sweep = drop;
+    PrimitiveRunner runner(sim, params);
+    worldmodel::WorldModel world = runner.Start();
+    ASSERT_TRUE(runner.Execute(Make(pp::kScanPrimitive, {}), &world).success);
+    ASSERT_TRUE(runner.Execute(Make(pp::kLookPrimitive, {"thing1"}), &world).success);
+    const worldmodel::OrientedBox box = world.FindObject("thing1")->box;
+    EXPECT_EQ(laser_cells_at(world, box), 0);  // a known object's own returns are not cells
+    pm::ArmMotion pick;
+    {
+      const pm::PickPlacePlanner planner(world);
+      pick = planner.PlanPick(runner.arm(), "thing1");
+    }
+    ASSERT_EQ(pick.status, pm::MotionStatus::kSolved) << pick.reason;
+    const auto r = runner.Execute(
+        WithMotion(Make(pp::kPickPrimitive, {"thing1"}), pp::kPickMotionSuggestor, pick), &world);
+    ASSERT_TRUE(r.success) << r.message;
+    ASSERT_EQ(sim.fired_faults().size(), 1u);
+    EXPECT_GT(world.collision_map.laser_cell_count(), 1000u);  // the kept sweep
+    const bool noted = std::any_of(world.notes.begin(), world.notes.end(), [](const auto& n) {
+      return n.find("the kept laser sweep still showed thing1") != std::string::npos;
+    });
+    if (drop) {
+      EXPECT_EQ(laser_cells_at(world, box), 0);
+      EXPECT_TRUE(noted);
+      // A look (no sweep) keeps them out: perception's own copy of the sweep still has them.
+      ASSERT_TRUE(runner.Execute(Make(pp::kLookPrimitive, {"thing0"}), &world).success);
+      EXPECT_EQ(laser_cells_at(world, box), 0);
+    } else {
+      EXPECT_GT(laser_cells_at(world, box), 5) << "the phantom the rule removes";
+      EXPECT_FALSE(noted);
+    }
+  }
+}
+
 // The simulated robot, but the stereo points inside `hide` (base_link) are flattened onto the
 // table in the next `frames` stereo frames: an object in view that perception misses for a while.
 class HidingRobot : public drivers::Robot {

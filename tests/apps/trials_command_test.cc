@@ -119,8 +119,14 @@ TEST_F(TrialsCommandTest, TwoRunsWriteTrialsJsonWhoseCountsAgreeWithItsRecords) 
   // --first 1 --runs 1 repeats the second run: its seed, variation and scheduled faults.
   const fs::path again = dir_ / "again";
   const Result one =
-      Trials("--first 1 --runs 1 --seed 3 --fault-rate 1 --quiet --out " + again.string());
+      Trials("--first 1 --runs 1 --seed 3 --fault-rate 1 --quiet --keep-runs --keep-maps --out " +
+             again.string());
   ASSERT_EQ(one.status, 0) << one.out;
+  for (const char* part : {"before", "after"}) {
+    EXPECT_TRUE(fs::exists(again / "run_001" / part / "collision_map.pcd")) << part;
+    EXPECT_TRUE(fs::exists(again / "run_001" / part / "world.json")) << part;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "run_000" / "before")) << "maps only with --keep-maps";
   const YAML::Node u = YAML::LoadFile((again / "trials.json").string());
   ASSERT_EQ(u["records"].size(), 1u);
   const YAML::Node a = u["records"][0], b = records[1];
@@ -141,6 +147,7 @@ TEST_F(TrialsCommandTest, UsageErrorsExitTwoWithAReason) {
                                                         {"--order sideways", "--order"},
                                                         {"--max-shift -1", "--max-shift"},
                                                         {"--first -1", "--first"},
+                                                        {"--keep-maps", "--keep-maps"},
                                                         {"--bogus", "--bogus"}}) {
     const Result r = Trials(args + out);
     EXPECT_EQ(r.status, 2) << args << ": " << r.out;
@@ -149,8 +156,8 @@ TEST_F(TrialsCommandTest, UsageErrorsExitTwoWithAReason) {
   }
   const Result help = Trials("--help");
   EXPECT_EQ(help.status, 0);
-  for (const char* o :
-       {"--runs", "--first", "--seed", "--faults", "--fault-rate", "--keep-runs", "--verbose"}) {
+  for (const char* o : {"--runs", "--first", "--seed", "--faults", "--fault-rate", "--keep-runs",
+                        "--keep-maps", "--verbose"}) {
     EXPECT_NE(help.out.find(o), std::string::npos) << o;
   }
 }

@@ -62,7 +62,8 @@ TEST(CollisionMapTest, LaserLayerDropsCellsTheStereoOrAKnownObjectCovers) {
 
 // The laser layer against a brute-force statement of its rule: a cell hit by a return stays
 // unless a stereo voxel centre lies within half a laser cell plus a stereo voxel of its centre
-// (max-norm) or a known object lies within the laser margin of it.
+// (max-norm), a known object lies within the laser margin of it, or enough of the sweep's rays
+// (every return's, tested against the cell's cube) pass clean through it.
 TEST(CollisionMapTest, LaserLayerMatchesBruteForceRule) {
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> u(-0.3, 0.3);
@@ -74,13 +75,17 @@ TEST(CollisionMapTest, LaserLayerMatchesBruteForceRule) {
     for (int i = 0; i < 400; ++i) stereo.emplace_back(0.9 + u(rng), u(rng), 0.9 + u(rng));
     for (int i = 0; i < 3000; ++i) laser.emplace_back(0.9 + u(rng), u(rng), 0.9 + u(rng));
     map.SetStereoPoints(stereo);
-    map.SetLaserPoints(laser, {0.05, 0, 1.0});
+    const Eigen::Vector3d origin(0.05, 0, 1.0);
+    map.SetLaserPoints(laser, origin);
 
     const double res = map.params().laser_resolution_m, sv = map.params().stereo_voxel_m;
+    int free_cells = 0;
     const auto stereo_centres = map.StereoVoxelCentres();
     std::set<std::tuple<long, long, long>> expected;
+    std::set<std::tuple<long, long, long>> seen;
     for (const auto& p : laser) {
       const Eigen::Vector3d idx = (p / res).array().floor();
+      if (!seen.emplace(long(idx.x()), long(idx.y()), long(idx.z())).second) continue;
       const Eigen::Vector3d c = (idx.array() + 0.5) * res;
       bool covered = false;
       for (const auto& v : stereo_centres) {
@@ -88,6 +93,28 @@ TEST(CollisionMapTest, LaserLayerMatchesBruteForceRule) {
       }
       for (const auto& k : known) {
         covered = covered || SignedDistance(k.shape, c) <= map.params().laser_known_margin_m;
+      }
+      // Free space: every return's ray from the origin, against the cell's cube.
+      int hits = 0, through = 0;
+      for (const auto& q : laser) {
+        const Eigen::Vector3d dir = (q - origin).normalized();
+        const double r = (q - origin).norm();
+        double t0 = 0, t1 = 1e9;
+        for (int a = 0; a < 3; ++a) {
+          double ta = (c[a] - 0.5 * res - origin[a]) / dir[a];
+          double tb = (c[a] + 0.5 * res - origin[a]) / dir[a];
+          if (ta > tb) std::swap(ta, tb);
+          t0 = std::max(t0, ta);
+          t1 = std::min(t1, tb);
+        }
+        if (t0 > t1) continue;
+        if (r >= t0 && r <= t1) ++hits;
+        if (r > t1 + map.params().laser_free_margin_m) ++through;
+      }
+      if (through >= map.params().laser_free_min_rays &&
+          through >= map.params().laser_free_ratio * hits) {
+        covered = true;
+        ++free_cells;
       }
       if (!covered) expected.emplace(long(idx.x()), long(idx.y()), long(idx.z()));
     }
@@ -98,6 +125,62 @@ TEST(CollisionMapTest, LaserLayerMatchesBruteForceRule) {
     }
     EXPECT_EQ(got, expected) << "trial " << trial;
     EXPECT_GT(expected.size(), 100u);
+    EXPECT_GT(free_cells, 10) << "trial " << trial;  // the rule is exercised
+  }
+}
+
+// A sweep of a wall 1 m away and a 1 cm pole in front of it, from one origin, plus stray returns
+// between the origin and the wall (range noise far out of its tail, mixed pixels): the strays'
+// cells have the wall's rays through them and are free space; the wall and the pole stay.
+TEST(CollisionMapTest, LaserCellsTheSweepSeesThroughAreFreeSpace) {
+  const Eigen::Vector3d origin(0.0, 0.0, 1.0);
+  std::vector<Eigen::Vector3d> laser;
+  const auto ray_to = [&](const Eigen::Vector3d& target, double range_scale) {
+    laser.push_back(origin + range_scale * (target - origin));
+  };
+  // The wall x = 1.0 (y, z within +-0.2 of the origin's line of sight), rays 0.25 deg apart.
+  const double step = 0.25 * M_PI / 180.0;
+  for (double a = -0.2; a <= 0.2; a += step) {
+    for (double b = -0.2; b <= 0.2; b += 3 * step) {
+      const Eigen::Vector3d dir(1.0, std::tan(a), std::tan(b));
+      const Eigen::Vector3d wall = origin + dir;  // x = 1
+      // The pole: x = 0.8, |y - 0.05| <= 5 mm, every z.
+      const double t_pole = 0.8;
+      const double y_pole = origin.y() + t_pole * dir.y();
+      if (std::abs(y_pole - 0.05) <= 0.005) {
+        ray_to(origin + t_pole * dir, 1.0);
+      } else {
+        ray_to(wall, 1.0);
+      }
+    }
+  }
+  // Strays: three returns 40 cm short of the wall, well away from the pole.
+  const std::vector<Eigen::Vector3d> strays = {
+      {0.6, -0.10, 1.02}, {0.6, -0.05, 0.95}, {0.7, -0.12, 1.08}};
+  for (const auto& p : strays) laser.push_back(p);
+
+  CollisionMap map;
+  map.SetStereoPoints(std::vector<Eigen::Vector3d>{});
+  map.SetLaserPoints(laser, origin);
+  const auto laser_hit = [&](const Eigen::Vector3d& p) {
+    const auto h = map.CheckSphere(p, 0.004, {});
+    return h && h->layer == CollisionLayer::kLaserPoints;
+  };
+  for (const auto& p : strays) EXPECT_FALSE(laser_hit(p)) << p.transpose();
+  EXPECT_TRUE(laser_hit({1.0, -0.1, 1.0}));  // the wall
+  EXPECT_TRUE(laser_hit({1.0, 0.12, 0.9}));
+  EXPECT_TRUE(laser_hit({0.8, 0.05, 1.0}));  // the pole
+  EXPECT_TRUE(laser_hit({0.8, 0.05, 1.1}));
+
+  // With the rule off, the strays are obstacles.
+  CollisionMapParams off;
+  off.laser_free_min_rays = 0;
+  CollisionMap plain(off);
+  plain.SetStereoPoints(std::vector<Eigen::Vector3d>{});
+  plain.SetLaserPoints(laser, origin);
+  for (const auto& p : strays) {
+    const auto h = plain.CheckSphere(p, 0.004, {});
+    EXPECT_TRUE(h && h->layer == CollisionLayer::kLaserPoints) << p.transpose();
   }
 }
 
