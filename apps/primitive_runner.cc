@@ -302,7 +302,9 @@ worldmodel::WorldModel PrimitiveRunner::Perceive(const pipeline::SensorFrame& fr
   }
   lost_ = std::move(still_lost);
   for (std::size_t k = 0; k < known.size(); ++k) {
-    if (known_matched[k]) slipped_.erase(known[k].id);  // seen again
+    if (!known_matched[k]) continue;
+    slipped_.erase(known[k].id);  // seen again
+    set_down_.erase(known[k].id);
   }
   for (std::size_t i = 0; i < r.segmentation.objects.size() && i < r.world.objects.size(); ++i) {
     r.segmentation.objects[i].id = r.world.objects[i].id;
@@ -345,7 +347,19 @@ worldmodel::WorldModel PrimitiveRunner::Perceive(const pipeline::SensorFrame& fr
     }
   }
   auto& map = r.world.collision_map;
-  if (renamed || remembered) map.SetKnownObjects(worldmodel::KnownObjectsOf(r.world));
+  if (renamed || remembered) {
+    std::vector<worldmodel::KnownObject> objects = worldmodel::KnownObjectsOf(r.world);
+    const double m = params_.set_down_margin_m;
+    for (auto& k : objects) {
+      if (m <= 0 || !set_down_.count(k.id)) continue;
+      if (const auto* b = std::get_if<worldmodel::OrientedBox>(&k.shape)) {
+        k.shape = worldmodel::OrientedBox(b->pose(), b->half_extents().array() + m);
+      } else if (const auto* c = std::get_if<worldmodel::Cylinder>(&k.shape)) {
+        k.shape = worldmodel::Cylinder(c->pose(), c->radius() + m, c->height() + 2 * m);
+      }
+    }
+    map.SetKnownObjects(objects);
+  }
   if (remembered) {
     // The remembered objects' cells belong to them, not to layers 2 and 3.
     map.SetStereoPoints(CroppedBase(frame.stereo, params_.perception));
@@ -522,6 +536,7 @@ planning::hpn::ExecutionResult PrimitiveRunner::Execute(const planning::hpn::Pri
                                        moved.cylinder->height());
             }
             objects_.push_back(moved);
+            set_down_.insert(id);
           }
           arm_.held.reset();
         }

@@ -63,6 +63,11 @@ struct PrimitiveRunnerParams {
   /// the map's laser_known_margin_m of the object's old shape (metres).
   double sweep_moved_m = 0.02;
   bool drop_moved_from_kept_sweep = true;
+  /// An object believed where a place set it down and not seen since (out of view) is grown by
+  /// this much in the collision map (metres; its world model is not): the settle error and the
+  /// grasp's own error, so that a move planned past it before it is looked at again keeps clear
+  /// of where it truly is.
+  double set_down_margin_m = 0.01;
 };
 
 /// Converts a planned pick or place (motion::ArmMotion) into robot steps: its segments in order,
@@ -167,6 +172,8 @@ class PrimitiveRunner {
   /// Objects that slipped from the gripper: believed where they were picked (the arm over them
   /// may hide them) until perception sees them again.
   std::set<std::string> slipped_;
+  /// Objects believed where a place set them down, not seen since.
+  std::set<std::string> set_down_;
   std::vector<std::string> frame_notes_;  // notes of the current frame, for the world model
   planning::motion::RobotState arm_;
   double head_pan_ = 0.0;

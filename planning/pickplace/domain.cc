@@ -619,6 +619,27 @@ Suggestor ParkingSuggestor(const std::shared_ptr<Context>& ctx, std::string obje
   return s;
 }
 
+// The parking suggestor for Pick(X, regrasp): its spots (those a grasp fitting the goal's
+// region reaches), but not the one X stands in now (picking there is what failed).
+Suggestor RegraspSpotSuggestor(const std::shared_ptr<Context>& ctx, std::string object) {
+  Suggestor s = ParkingSuggestor(ctx, object, false, 1);
+  s.suggest = [ctx, object, parking = s.suggest](const SuggestQuery& q) -> CandidateStream {
+    const auto model = ObjectFor(Pp(q.world), object);
+    CandidateStream spots = parking(q);
+    if (!model) return spots;
+    const Eigen::Vector3d here = model->box.center();
+    return [spots, here]() -> std::optional<Candidate> {
+      for (;;) {
+        std::optional<Candidate> c = spots();
+        if (!c) return c;
+        const auto& spot = std::any_cast<const worldmodel::Region&>(c->value);
+        if (!spot.box.Contains(here, 0.03)) return c;
+      }
+    };
+  };
+  return s;
+}
+
 std::shared_ptr<const MotionVolume> BoundPick(const LevelQuery& q, const std::string& object) {
   return PickMotionVolume(Pp(q.world), object,
                           q.bindings.Get<motion::ArmMotion>(kPickMotionSuggestor));
@@ -744,46 +765,70 @@ hpn::OperatorSchema PlaceSchema(const std::shared_ptr<Context>& ctx) {
 }
 
 hpn::OperatorSchema PickSchema(const std::shared_ptr<Context>& ctx) {
-  return {"Pick", [ctx](const Fluent& fluent, const Goal&, const hpn::World& w) {
-            std::vector<Operator> ops;
-            // Holding(X), or HoldingFor(X, R): the grasps that fit where X goes come first.
-            std::string x;
-            if (const auto* holding = fluent.As<HoldingFluent>()) {
-              if (!holding->nothing()) x = holding->object();
-            } else if (const auto* holding_for = fluent.As<HoldingForFluent>()) {
-              x = holding_for->object();
+  return {
+      "Pick", [ctx](const Fluent& fluent, const Goal&, const hpn::World& w) {
+        std::vector<Operator> ops;
+        // Holding(X), or HoldingFor(X, R): the grasps that fit where X goes come first.
+        std::string x;
+        if (const auto* holding = fluent.As<HoldingFluent>()) {
+          if (!holding->nothing()) x = holding->object();
+        } else if (const auto* holding_for = fluent.As<HoldingForFluent>()) {
+          x = holding_for->object();
+        }
+        if (x.empty() || !ObjectFor(Pp(w), x)) return ops;
+        Operator op;
+        op.name = "Pick";
+        op.args = {x};
+        op.results = {fluent};
+        op.max_level = 4;
+        op.cost = ctx->params.costs.pick;
+        op.primitive = kPickPrimitive;
+        op.suggestors = {GraspSuggestor(ctx, x), PickMotionSuggestor(ctx, x)};
+        // Not cumulative (DESIGN.md section 5): the motion is suggested while looking at X
+        // with an empty hand (C2); once it exists, looking is no longer needed (C3, C4).
+        const auto preconditions = [x](const LevelQuery& q) -> std::vector<Fluent> {
+          switch (q.level) {
+            case 0:
+              return {ScannedTable()};
+            case 1:
+              return {ScannedTable(), Holding(kNothing)};
+            case 2:
+              return {ScannedTable(), Holding(kNothing), LookingAt(x)};
+            case 3:
+              return {ScannedTable(), ClearX(Zone::Swept(BoundPick(q, x)), {x})};
+            default: {
+              const auto motion = BoundPick(q, x);
+              return {ScannedTable(), ClearX(Zone::Swept(motion), {x}), Holding(kNothing),
+                      ArmAtStartOf(motion)};
             }
-            if (x.empty() || !ObjectFor(Pp(w), x)) return ops;
-            Operator op;
-            op.name = "Pick";
-            op.args = {x};
-            op.results = {fluent};
-            op.max_level = 4;
-            op.cost = ctx->params.costs.pick;
-            op.primitive = kPickPrimitive;
-            op.suggestors = {GraspSuggestor(ctx, x), PickMotionSuggestor(ctx, x)};
-            // Not cumulative (DESIGN.md section 5): the motion is suggested while looking at X
-            // with an empty hand (C2); once it exists, looking is no longer needed (C3, C4).
-            op.preconditions = [x](const LevelQuery& q) -> std::vector<Fluent> {
-              switch (q.level) {
-                case 0:
-                  return {ScannedTable()};
-                case 1:
-                  return {ScannedTable(), Holding(kNothing)};
-                case 2:
-                  return {ScannedTable(), Holding(kNothing), LookingAt(x)};
-                case 3:
-                  return {ScannedTable(), ClearX(Zone::Swept(BoundPick(q, x)), {x})};
-                default: {
-                  const auto motion = BoundPick(q, x);
-                  return {ScannedTable(), ClearX(Zone::Swept(motion), {x}), Holding(kNothing),
-                          ArmAtStartOf(motion)};
-                }
-              }
-            };
-            ops.push_back(std::move(op));
-            return ops;
-          }};
+          }
+        };
+        op.preconditions = preconditions;
+        // For a region, also by way of a spot where a grasp that fits it reaches X: X is set
+        // down there first (its KIn), then picked (planning/README.md).
+        const bool via = ctx->params.pick_via_parking && fluent.As<HoldingForFluent>();
+        Operator regrasp;
+        if (via) {
+          regrasp = op;
+          regrasp.args = {x, "regrasp"};
+          regrasp.primitive_args = {x};
+          regrasp.suggestors = {RegraspSpotSuggestor(ctx, x), GraspSuggestor(ctx, x),
+                                PickMotionSuggestor(ctx, x)};
+          const bool strict = ctx->params.strict_in;
+          regrasp.preconditions = [x, strict,
+                                   preconditions](const LevelQuery& q) -> std::vector<Fluent> {
+            std::vector<Fluent> pre = preconditions(q);
+            if (q.level >= 1) {
+              pre.push_back(KIn(
+                  x, Zone::Carried(q.bindings.Get<worldmodel::Region>(kParkingSuggestor)), strict));
+            }
+            return pre;
+          };
+        }
+        ops.push_back(std::move(op));
+        if (via) ops.push_back(std::move(regrasp));
+        return ops;
+      }};
 }
 
 hpn::OperatorSchema ClearSchema(const std::shared_ptr<Context>& ctx) {

@@ -66,6 +66,12 @@ struct DomainParams {
   /// objects aside) can follow it from the end of its lift: HoldingFor's own check, made before
   /// the pick rather than after it.
   bool pick_checks_holding_for = true;
+  /// HoldingFor(X, R) may also be achieved by Pick(X, regrasp): X is first set down at a parking
+  /// spot from which a forward grasp that fits R reaches it (a KIn of that spot, so a pick and a
+  /// place before it), then picked there. The way out when no pick where X stands can be
+  /// followed by the place into R (it was parked, put back or dropped in a bad spot); it costs
+  /// the pick and place before it, so the plain Pick is planned first.
+  bool pick_via_parking = true;
   /// Planning time of one pick or place motion (all tiers), seconds.
   double motion_time_limit_s = 5.0;
 };

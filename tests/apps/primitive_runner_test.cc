@@ -151,6 +151,15 @@ TEST(PrimitiveRunnerTest, PicksAndParksTheBoxKeepingItsIdAndTheTruthAgrees) {
   ASSERT_NE(world.FindObject("thing1"), nullptr);
   EXPECT_LT((world.FindObject("thing1")->box.center() - planned).norm(), 1e-9);
   EXPECT_EQ(world.objects.size(), 2u);
+  // Not seen since it was set down, it is grown by the settle margin in the collision map (not
+  // in the world model): a point 5 mm outside the believed box is in it.
+  const auto just_outside = [&](const worldmodel::ObjectModel& o) {
+    return o.box.pose() * Eigen::Vector3d(o.box.half_extents().x() + 0.005, 0, 0);
+  };
+  const Eigen::Vector3d outside = just_outside(*world.FindObject("thing1"));
+  const auto grown = world.collision_map.CheckPoint(outside);
+  ASSERT_TRUE(grown.has_value());
+  EXPECT_EQ(grown->object_id, "thing1");
   // A look finds it: perceived anew, it keeps its id, where it truly is.
   r = runner.Execute(Make(pp::kLookPrimitive, {"thing1"}), &world);
   EXPECT_TRUE(r.success) << r.message;
@@ -158,6 +167,9 @@ TEST(PrimitiveRunnerTest, PicksAndParksTheBoxKeepingItsIdAndTheTruthAgrees) {
   ASSERT_NE(seen, nullptr);
   EXPECT_LT((seen->box.center().head<2>() - truth.head<2>()).norm(), 0.015);
   EXPECT_GT((seen->box.center() - planned).norm(), 1e-6);  // measured, not the belief
+  // Seen again, its own size.
+  const auto seen_hit = world.collision_map.CheckPoint(just_outside(*seen));
+  EXPECT_TRUE(!seen_hit || seen_hit->object_id != "thing1");
   for (const auto& note : world.notes) {
     EXPECT_EQ(note.find("thing1 is out of view"), std::string::npos) << note;
   }

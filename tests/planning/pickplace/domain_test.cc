@@ -175,6 +175,7 @@ TEST(OperatorsTest, PickForARegionOnlyWhenThePlaceIntoItCanFollow) {
   const auto pick_motions = [&](bool checked, const hpn::Fluent& wanted) {
     DomainParams params;
     params.pick_checks_holding_for = checked;
+    params.pick_via_parking = false;  // the plain Pick only (its variant is tested below)
     const hpn::Domain d = MakePickPlaceDomain(params);
     const hpn::Goal goal({wanted});
     auto ops = Achievers(d, "Pick", wanted, goal, *w);
@@ -193,6 +194,57 @@ TEST(OperatorsTest, PickForARegionOnlyWhenThePlaceIntoItCanFollow) {
   EXPECT_EQ(pick_motions(true, Holding("thing1")), 1);
   const hpn::Fluent for_back = HoldingFor("thing1", Zone::Named("loc_back"), check);
   EXPECT_EQ(pick_motions(true, for_back), 1) << "picked from the front, the box fits the free back";
+}
+
+// HoldingFor(X, R) is also achieved by Pick(X, regrasp): the same pick, after X is set down at a
+// parking spot (KIn of it) from which a forward grasp that fits R reaches it, never the spot X
+// stands in. Holding(X) has the plain Pick only.
+TEST(OperatorsTest, PickForARegionMayGoByWayOfAParkingSpot) {
+  auto scene = SwapScene();
+  // The can is out of the way: the back of the compartment is free for the box.
+  scene.objects.erase(std::remove_if(scene.objects.begin(), scene.objects.end(),
+                                     [](const auto& o) { return o.id == "thing0"; }),
+                      scene.objects.end());
+  const auto w = MakeWorld(scene);
+  const hpn::Domain d = MakePickPlaceDomain();
+  EXPECT_EQ(Achievers(d, "Pick", Holding("thing1"), hpn::Goal{}, *w).size(), 1u);
+  const auto check = std::make_shared<const HoldingForFluent::PlaceCheck>(
+      [](const PickPlaceWorld&, const std::string&, const Zone&) { return true; });
+  const hpn::Fluent wanted = HoldingFor("thing1", Zone::Named("loc_back"), check);
+  // The goal a Place into loc_back regresses to: the region clear but for the box.
+  const hpn::Goal goal({wanted, ClearX("loc_back", {"thing1"}), ScannedTable()});
+  auto ops = Achievers(d, "Pick", wanted, goal, *w);
+  ASSERT_EQ(ops.size(), 2u);
+  EXPECT_EQ(ops[0].args, std::vector<std::string>{"thing1"});
+  const hpn::Operator& via = ops[1];
+  EXPECT_EQ(via.name, "Pick");
+  EXPECT_EQ(via.args, (std::vector<std::string>{"thing1", "regrasp"}));
+  EXPECT_EQ(via.primitive, kPickPrimitive);
+  EXPECT_EQ(via.primitive_args, std::vector<std::string>{"thing1"});
+  ASSERT_EQ(via.suggestors.size(), 3u);
+  EXPECT_EQ(via.suggestors[0].name, kParkingSuggestor);
+  EXPECT_EQ(via.suggestors[0].from_level, 1);
+  EXPECT_EQ(Pre(via, *w, 0), S({"ScannedTable"}));
+  // The spots: on the table, none the box stands in now.
+  const Eigen::Vector3d here = w->model().FindObject("thing1")->box.center();
+  hpn::CandidateStream spots = via.suggestors[0].suggest({*w, goal, via, hpn::Bindings{}});
+  int n = 0;
+  while (auto c = spots()) {
+    const auto& spot = std::any_cast<const worldmodel::Region&>(c->value);
+    EXPECT_FALSE(spot.box.Contains(here, 0.03)) << spot.name;
+    if (++n == 1) {
+      hpn::Bindings b;
+      b.Add(kParkingSuggestor, *c);
+      EXPECT_EQ(Pre(via, *w, 1, b),
+                S({"ScannedTable", "Holding(Nothing)", "KIn(thing1, " + spot.name + ")"}));
+    }
+    if (n == 3) break;
+  }
+  EXPECT_GT(n, 0) << "a spot to regrasp from";
+  // Off, the plain Pick only.
+  DomainParams off;
+  off.pick_via_parking = false;
+  EXPECT_EQ(Achievers(MakePickPlaceDomain(off), "Pick", wanted, goal, *w).size(), 1u);
 }
 
 TEST(OperatorsTest, ClearOnlyWhenNotTrueWithTheCurrentOccluders) {
