@@ -811,6 +811,9 @@ hpn::OperatorSchema PickSchema(const std::shared_ptr<Context>& ctx) {
         if (via) {
           regrasp = op;
           regrasp.args = {x, "regrasp"};
+          // The pick and place it implies, so that the search opens its (costly) parking
+          // suggestor only when no plan with the plain Pick is as cheap.
+          regrasp.cost = op.cost + ctx->params.costs.pick + ctx->params.costs.place;
           regrasp.primitive_args = {x};
           regrasp.suggestors = {RegraspSpotSuggestor(ctx, x), GraspSuggestor(ctx, x),
                                 PickMotionSuggestor(ctx, x)};
