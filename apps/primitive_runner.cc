@@ -285,9 +285,24 @@ worldmodel::WorldModel PrimitiveRunner::Perceive(const pipeline::SensorFrame& fr
       if (worldmodel::Overlaps(o.box, old.box)) covered = true;
     }
     const bool in_hole = InHole(frame.stereo, old.box.center());
-    const bool slipped = slipped_.count(old.id) > 0;
-    if (params_.remember_unseen && !covered &&
-        (slipped || in_hole || !InView(old.box.center(), frame.stereo.X_base_sensor))) {
+    const bool in_view = InView(old.box.center(), frame.stereo.X_base_sensor);
+    // A slipped object is believed where it was picked for the frame taken with the arm still
+    // over it; after that, a frame that sees the place and not the object has lost it (it fell
+    // farther, off the table perhaps).
+    const auto slip = slipped_.find(old.id);
+    const bool slipped = slip != slipped_.end() && (slip->second == 0 || in_hole || !in_view);
+    if (slip != slipped_.end() && !slipped) {
+      r.world.notes.push_back(old.id +
+                              " slipped from the gripper and is not seen on the table where it "
+                              "was picked nor within " +
+                              std::to_string(std::lround(100 * params_.slipped_match_distance_m)) +
+                              " cm of it: lost (it may have fallen off the table)");
+      lost_why_[old.id] = r.world.notes.back();
+      slipped_.erase(slip);
+      still_lost.push_back(old);
+      continue;
+    }
+    if (params_.remember_unseen && !covered && (slipped || in_hole || !in_view)) {
       r.world.objects.push_back(old);
       r.world.notes.push_back(
           old.id + (slipped   ? " slipped from the gripper and is not seen: believed where it "
@@ -297,10 +312,18 @@ worldmodel::WorldModel PrimitiveRunner::Perceive(const pipeline::SensorFrame& fr
       remembered = true;
     } else {
       r.world.notes.push_back(old.id + " was not seen where it was believed to be");
+      lost_why_[old.id] = r.world.notes.back();
       still_lost.push_back(old);
     }
   }
   lost_ = std::move(still_lost);
+  for (auto it = lost_why_.begin(); it != lost_why_.end();) {
+    const bool still =
+        std::any_of(lost_.begin(), lost_.end(),
+                    [&](const worldmodel::ObjectModel& o) { return o.id == it->first; });
+    it = still ? std::next(it) : lost_why_.erase(it);
+  }
+  for (auto& [id, frames] : slipped_) ++frames;
   for (std::size_t k = 0; k < known.size(); ++k) {
     if (!known_matched[k]) continue;
     slipped_.erase(known[k].id);  // seen again
@@ -510,7 +533,7 @@ planning::hpn::ExecutionResult PrimitiveRunner::Execute(const planning::hpn::Pri
         } else {
           if (result.status == drivers::ArmStatus::kDone) {
             // The gripper closed on the object and lost it: it slipped and fell.
-            slipped_.insert(id);
+            slipped_[id] = 0;
             rec.notes.push_back(id +
                                 " slipped from the gripper: nothing is held; believed where it "
                                 "was picked until perception sees it again");

@@ -145,6 +145,9 @@ class PrimitiveRunner {
   const std::vector<worldmodel::ObjectModel>& objects() const { return objects_; }
   /// Every primitive run so far, in order.
   const std::vector<PrimitiveRecord>& records() const { return records_; }
+  /// The objects the world model has lost (not seen where they were believed to be, or slipped
+  /// and not seen since), with the note that says why, by id.
+  const std::map<std::string, std::string>& lost() const { return lost_why_; }
   /// Wall-clock seconds in perception updates so far (Start included).
   double perception_time_s() const { return perception_time_s_; }
   /// Process CPU time of the perception updates (and id keeping), seconds.
@@ -171,7 +174,7 @@ class PrimitiveRunner {
   bool have_sweep_ = false;  // a laser sweep has arrived
   /// Objects that slipped from the gripper: believed where they were picked (the arm over them
   /// may hide them) until perception sees them again.
-  std::set<std::string> slipped_;
+  std::map<std::string, int> slipped_;  // and the frames perceived since the slip
   /// Objects believed where a place set them down, not seen since.
   std::set<std::string> set_down_;
   std::vector<std::string> frame_notes_;  // notes of the current frame, for the world model
@@ -183,7 +186,8 @@ class PrimitiveRunner {
   /// frame, a segmentation that missed them): an object seen there again takes its id back, so
   /// that the goal's objects keep their names.
   std::vector<worldmodel::ObjectModel> lost_;
-  std::set<std::string> known_ids_;  // every id handed out so far
+  std::map<std::string, std::string> lost_why_;  // lost_'s ids and why
+  std::set<std::string> known_ids_;              // every id handed out so far
   /// The picked object's model at the time of the pick.
   std::optional<worldmodel::ObjectModel> picked_;
   std::vector<Eigen::Vector3d> laser_base_;  // the last sweep, cropped, base_link

@@ -523,6 +523,8 @@ TaskOutcome RunTask(const TaskConfig& cfg) {
   if (!result.success) {
     reason = std::string("the planner failed (") + hpn::HpnStatusName(result.status) +
              "): " + result.reason;
+    // An object the world model has lost explains it (a goal object it no longer has).
+    for (const auto& [id, why] : executor.runner().lost()) reason += "; lost: " + why;
   } else if (!truth_holds) {
     for (const auto& t : out.truth) {
       if (t.checked && !t.holds) {

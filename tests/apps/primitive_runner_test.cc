@@ -386,7 +386,9 @@ class HidingRobot : public drivers::Robot {
   pipeline::SensorFrame Scan() override { return Hide(sim_.Scan()); }
   pipeline::SensorFrame LookAt(const Eigen::Vector3d& p) override { return Hide(sim_.LookAt(p)); }
   drivers::ArmResult RunArm(const std::vector<drivers::ArmStep>& steps) override {
-    return sim_.RunArm(steps);
+    drivers::ArmResult r = sim_.RunArm(steps);
+    r.frame = Hide(std::move(r.frame));
+    return r;
   }
   pipeline::SensorFrame Sense() override { return Hide(sim_.Sense()); }
   pipeline::JointState Joints() const override { return sim_.Joints(); }
@@ -439,6 +441,46 @@ TEST(PrimitiveRunnerTest, AnObjectMissedForAFrameTakesItsIdBackWhenSeenAgain) {
   EXPECT_LT((again->box.center() - where.center()).norm(), 0.01);
   EXPECT_EQ(world.objects.size(), 2u);
   for (const auto& o : world.objects) EXPECT_TRUE(o.id == "thing0" || o.id == "thing1") << o.id;
+}
+
+// A box that slips is believed where it was picked for the frame taken with the arm over it; a
+// look that then sees the place and not the box (here the camera is kept from seeing it where it
+// fell) loses it, with a note that says so, and the runner reports it lost.
+TEST(PrimitiveRunnerTest, ASlippedObjectNotSeenAfterwardsIsLostWithTheReason) {
+  drivers::sim::SimulatedRobotParams p = Fast();
+  p.faults.slip_on_grasp = 1;
+  p.faults.slip_fraction = 0.5;
+  drivers::sim::SimulatedRobot sim(Swap(), p, 1);
+  HidingRobot robot(sim);
+  PrimitiveRunner runner(robot);
+  worldmodel::WorldModel world = runner.Start();
+  ASSERT_TRUE(runner.Execute(Make(pp::kLookPrimitive, {"thing1"}), &world).success);
+  const worldmodel::OrientedBox box = world.FindObject("thing1")->box;
+  pm::ArmMotion pick;
+  {
+    const pm::PickPlacePlanner planner(world);
+    pick = planner.PlanPick(runner.arm(), "thing1");
+  }
+  ASSERT_EQ(pick.status, pm::MotionStatus::kSolved) << pick.reason;
+  // The lift carries the box back towards the robot before it drops: hide the strip in front of
+  // where it stood (not the can behind it).
+  Eigen::Isometry3d X = box.pose();
+  X.translation().x() -= 0.06;
+  robot.hide = worldmodel::OrientedBox(X, Eigen::Vector3d(0.09, 0.09, box.half_extents().z()));
+  robot.frames = 100;
+  auto r = runner.Execute(
+      WithMotion(Make(pp::kPickPrimitive, {"thing1"}), pp::kPickMotionSuggestor, pick), &world);
+  ASSERT_FALSE(r.success);
+  ASSERT_NE(r.message.find("slipped"), std::string::npos) << r.message;
+  ASSERT_NE(world.FindObject("thing1"), nullptr) << "believed where it was picked";
+  EXPECT_TRUE(runner.lost().empty());
+  r = runner.Execute(Make(pp::kLookPrimitive, {"thing1"}), &world);
+  ASSERT_TRUE(r.success) << r.message;
+  EXPECT_EQ(world.FindObject("thing1"), nullptr);
+  ASSERT_EQ(runner.lost().count("thing1"), 1u);
+  EXPECT_NE(runner.lost().at("thing1").find("slipped from the gripper"), std::string::npos);
+  EXPECT_NE(runner.lost().at("thing1").find("lost"), std::string::npos);
+  EXPECT_NE(world.FindObject("thing0"), nullptr);  // the can is still known
 }
 
 TEST(PrimitiveRunnerTest, AnArmThatStopsFailsThePrimitiveAndTheArmIsReadFromTheJoints) {
