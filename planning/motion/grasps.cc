@@ -48,6 +48,15 @@ Eigen::Isometry3d ObjectPose(const worldmodel::ObjectModel& object) {
   return object.cylinder ? object.cylinder->pose() : object.box.pose();
 }
 
+Eigen::Isometry3d UprightObjectPose(const worldmodel::ObjectModel& object) {
+  Eigen::Isometry3d X = ObjectPose(object);
+  const Eigen::Vector3d up = X.linear().col(2);
+  if (up.z() >= 1.0 - 1e-12) return X;
+  X.linear() = Eigen::Quaterniond::FromTwoVectors(up, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+               X.linear();
+  return X;
+}
+
 std::vector<Grasp> SuggestGrasps(const worldmodel::ObjectModel& object,
                                  const worldmodel::WorldModel& world, const GraspParams& params) {
   const Eigen::Isometry3d X_base_object = ObjectPose(object);

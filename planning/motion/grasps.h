@@ -47,5 +47,9 @@ std::vector<Grasp> SuggestGrasps(const worldmodel::ObjectModel& object,
 
 /// The object's pose (box pose, or the cylinder's when round) in base_link.
 Eigen::Isometry3d ObjectPose(const worldmodel::ObjectModel& object);
+/// ObjectPose turned by the smallest rotation that makes its z axis vertical: where a held object
+/// tilted in the hand (an arm stopped part-way through a move) is set down, standing as it stood
+/// when it was picked. ObjectPose itself when it is upright.
+Eigen::Isometry3d UprightObjectPose(const worldmodel::ObjectModel& object);
 
 }  // namespace pickplace::planning::motion

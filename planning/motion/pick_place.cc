@@ -459,7 +459,9 @@ std::vector<std::string> PickPlacePlanner::CollidingMovables(const ArmMotion& mo
 
 std::vector<Eigen::Isometry3d> PickPlacePlanner::SuggestPlacements(
     const worldmodel::ObjectModel& object, const worldmodel::Region& region) const {
-  const Eigen::Isometry3d X_base_object = ObjectPose(object);
+  // Set down upright, even when it is tilted in the hand now; the box shares the object's frame.
+  const Eigen::Isometry3d X_base_object = UprightObjectPose(object);
+  const worldmodel::OrientedBox upright(X_base_object, object.box.half_extents());
   const worldmodel::OrientedBox& r = region.box;
   const Eigen::Vector3d he = r.half_extents();
   const double step = params_.placement_step_m;
@@ -475,8 +477,7 @@ std::vector<Eigen::Isometry3d> PickPlacePlanner::SuggestPlacements(
     return a.norm() < b.norm();
   });
   const double floor_z = (r.pose() * Eigen::Vector3d(0, 0, -he.z())).z();
-  const double bottom_to_origin =
-      X_base_object.translation().z() - (object.box.center().z() - object.box.half_extents().z());
+  const double bottom_to_origin = upright.half_extents().z();
   worldmodel::CollisionExceptions except;
   except.ignore_objects = {object.id};
   except.ignore_stereo_points = true;
@@ -486,7 +487,7 @@ std::vector<Eigen::Isometry3d> PickPlacePlanner::SuggestPlacements(
   // angle can still go in straight).
   std::vector<double> turns = {0.0};
   {
-    const double d = worldmodel::YawOf(r.pose()) - worldmodel::YawOf(object.box.pose());
+    const double d = worldmodel::YawOf(r.pose()) - worldmodel::YawOf(upright.pose());
     const double quarter = object.cylinder ? 2 * M_PI : M_PI / 2;
     const double square = std::remainder(d, quarter);
     std::vector<double> wanted = {square};
@@ -508,7 +509,7 @@ std::vector<Eigen::Isometry3d> PickPlacePlanner::SuggestPlacements(
       X.translation() = Eigen::Vector3d(c.x(), c.y(), floor_z + bottom_to_origin);
       // Clear of everything but its support: the object's box, moved as the object, lifted 5 mm
       // and shrunk 2 mm.
-      Eigen::Isometry3d Xb = X * X_base_object.inverse() * object.box.pose();
+      Eigen::Isometry3d Xb = X;
       Xb.translation().z() += 0.005;
       const worldmodel::OrientedBox probe(Xb,
                                           (object.box.half_extents().array() - 0.002).max(1e-4));

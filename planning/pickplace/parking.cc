@@ -28,9 +28,9 @@ Eigen::Vector3d ShoulderPosition(double torso_m) {
 }
 
 // Height of the object's pose origin above its bottom.
+// Standing upright (its box shares its frame): half its height.
 double OriginAboveBottom(const worldmodel::ObjectModel& object) {
-  const Eigen::Isometry3d X = motion::ObjectPose(object);
-  return X.translation().z() - (object.box.center().z() - object.box.half_extents().z());
+  return object.box.half_extents().z();
 }
 
 }  // namespace
@@ -250,7 +250,7 @@ bool ParkingSpaceGenerator::InSight(const worldmodel::ObjectModel& moved,
 std::optional<worldmodel::Region> ParkingSpaceGenerator::PassesAt(const Spot& spot, double turn,
                                                                   Rejections& why) const {
   const worldmodel::TableModel& table = *world_.model().table;
-  Eigen::Isometry3d X = motion::ObjectPose(object_);
+  Eigen::Isometry3d X = motion::UprightObjectPose(object_);  // set down upright
   if (spot.exact) {
     X = *X_base_first_;
   } else {

@@ -10,6 +10,7 @@
 
 #include "planning/hpn/search.h"
 #include "planning/pickplace/goal_parser.h"
+#include "planning/pickplace/parking.h"
 #include "tests/planning/pickplace/swap_world.h"
 
 namespace pickplace::planning::pickplace {
@@ -122,6 +123,40 @@ TEST(OperatorsTest, PlaceByLevel) {
   EXPECT_EQ(Pre(place, *holding, 4, b),
             S({"ScannedTable", "ClearX(loc_back, {thing1})", "HoldingFor(thing1, loc_back)",
                "ClearX(" + id + ", {thing1})", "ArmAtStartOf(" + id + ")"}));
+}
+
+// An arm stopped part-way through a move leaves the held box tilted in the hand: it is still set
+// down standing up. Placements (and parking spots for it) are upright, and a place motion to them
+// exists; the tilted box itself fits no placement (trial 9 of seed 1 stopped holding the can so).
+TEST(OperatorsTest, AHeldObjectTiltedInTheHandIsSetDownUpright) {
+  auto scene = SwapScene();
+  const auto w = MakeWorld(scene);
+  const motion::ArmMotion pick = w->planner().PlanPick(w->robot().arm, "thing1");
+  ASSERT_EQ(pick.status, motion::MotionStatus::kSolved) << pick.reason;
+  RobotKnowledge r = w->robot();
+  r.arm.q = pick.segments.back().path.back();
+  r.arm.held = motion::PickPlacePlanner::Held(*w->model().FindObject("thing1"), *pick.grasp);
+  r.arm.gripper_opening_m = pick.grasp->width_m;
+  r.arm.q[5] -= 0.6;  // the wrist flexed: the box tilts
+  const auto holding = MakeWorld(scene, {}, r);
+  const worldmodel::ObjectModel held = *HeldObjectModel(*holding);
+  const double tilt = std::acos(motion::ObjectPose(held).linear()(2, 2));
+  ASSERT_GT(tilt, 0.15);
+  EXPECT_NEAR(motion::UprightObjectPose(held).linear()(2, 2), 1.0, 1e-12);
+  const worldmodel::Region& park = *holding->FindRegion("park_a");
+  const auto targets = holding->planner().SuggestPlacements(held, park);
+  ASSERT_FALSE(targets.empty());
+  for (const auto& X : targets) EXPECT_NEAR(X.linear()(2, 2), 1.0, 1e-9);
+  // Standing on the table: its bottom at the table top.
+  const double bottom = targets.front().translation().z() - held.box.half_extents().z();
+  EXPECT_NEAR(bottom, holding->model().table->height_m, 0.01);
+  const motion::ArmMotion m = holding->planner().PlanPlace(holding->robot().arm, targets, "table");
+  EXPECT_EQ(m.status, motion::MotionStatus::kSolved) << m.reason;
+  // A parking spot for it too (its held grasp reaches a spot where it stands upright).
+  const auto spots =
+      SuggestParkingSpaces(*holding, held, {Zone::Named("loc_back"), Zone::Named("loc_front")},
+                           ParkingParams{}, std::nullopt);
+  EXPECT_FALSE(spots.empty());
 }
 
 TEST(OperatorsTest, PickLevelsAreNotCumulative) {
