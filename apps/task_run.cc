@@ -431,9 +431,24 @@ TaskOutcome RunTask(const TaskConfig& cfg) {
         handled.empty() ? "" : TrueSupportOf(sim.truth(), handled);  // where it ended
     for (const auto& c : records[i].contacts) {
       ClassifiedCollision col{static_cast<int>(i) + 1, c, false, false, ""};
+      // What the last arm primitive before this one let go of (looks may come between).
+      std::string released_before;
+      for (std::size_t j = i; j-- > 0;) {
+        if (records[j].name != pp::kPlacePrimitive && records[j].name != pp::kPickPrimitive) {
+          continue;
+        }
+        if (records[j].name == pp::kPlacePrimitive && j < handled_true.size()) {
+          released_before = handled_true[j];
+        }
+        break;
+      }
       if (!handled.empty() && c.hit == handled) {
         col.allowed = true;
         col.why = "the handled object";
+      } else if (c.step == "depart" && c.part == "gripper" && !released_before.empty() &&
+                 c.hit == released_before) {
+        col.allowed = true;
+        col.why = "the object just set down, the fingers leaving it";
       } else if (records[i].name == pp::kPlacePrimitive && c.part == "held" && c.hit == support &&
                  c.depth_m <= 0.02) {
         col.allowed = true;

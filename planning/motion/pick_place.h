@@ -49,7 +49,9 @@ enum class SuggestionTier {
   kAnyMovable = 3,           ///< with any movable object
 };
 
-/// One part of a pick or place: "move", "approach", "lift" or "retreat".
+/// One part of a pick or place: "move", "approach", "lift" or "retreat"; the domain puts a
+/// "depart" before the move when the arm starts touching what it just let go of
+/// (planning/pickplace: StartOfMotion).
 struct MotionSegment {
   std::string name;
   ArmPath path;

@@ -295,8 +295,10 @@ motion::ArmMotion FromHere(
   const MotionStart start = StartOfMotion(world, planner);
   motion::ArmMotion m = plan(start.state);
   if (m.status == motion::MotionStatus::kSolved && !start.depart.empty() && !m.segments.empty()) {
-    motion::ArmPath& path = m.segments.front().path;
-    path.insert(path.begin(), start.depart.begin(), start.depart.end() - 1);
+    // Its own segment, so that the robot's contacts name it: the fingers leaving what they just
+    // let go of may touch it, as the grasp rule allows them approaching it.
+    motion::MotionSegment depart{"depart", start.depart, m.segments.front().holding, 0.0, 1.0};
+    m.segments.insert(m.segments.begin(), std::move(depart));
     m.log.push_back("departed " + std::to_string(start.depart.size() - 1) +
                     " steps from the objects the fingers touched at the start");
   }

@@ -159,6 +159,45 @@ TEST(OperatorsTest, AHeldObjectTiltedInTheHandIsSetDownUpright) {
   EXPECT_FALSE(spots.empty());
 }
 
+// The fingers still around the box they let go of (a place's retreat cut short): the next motion
+// starts with its own "depart" segment, from where the arm is along the retreat line to where the
+// arm is clear, and its move starts there (the robot's contacts then name the departure).
+TEST(OperatorsTest, AMotionFromFingersAroundAnObjectStartsWithADeparture) {
+  const auto scene = SwapScene();
+  const auto w = MakeWorld(scene);
+  const motion::ArmMotion pick = w->planner().PlanPick(w->robot().arm, "thing1");
+  ASSERT_EQ(pick.status, motion::MotionStatus::kSolved) << pick.reason;
+  RobotKnowledge r = w->robot();
+  r.arm.q = pick.segments[1].path.back();  // the end of the approach: fingers around the box
+  r.arm.gripper_opening_m = worldmodel::kGripperMaxOpening;
+  const auto at = MakeWorld(scene, {}, r);
+  ASSERT_FALSE(at->planner().checker().Contacts(at->robot().arm, {}).empty());
+  const hpn::Domain d = MakePickPlaceDomain();
+  auto ops = Achievers(d, "Pick", Holding("thing1"), hpn::Goal{}, *at);
+  ASSERT_EQ(ops.size(), 1u);
+  hpn::CandidateStream grasps = ops[0].suggestors[0].suggest({*at, hpn::Goal{}, ops[0], {}});
+  std::optional<motion::ArmMotion> m;
+  while (!m) {
+    const auto g = grasps();
+    ASSERT_TRUE(g.has_value()) << "no pick motion from here";
+    hpn::Bindings b;
+    b.Add(kGraspSuggestor, *g);
+    hpn::CandidateStream motions = ops[0].suggestors[1].suggest({*at, hpn::Goal{}, ops[0], b});
+    if (const auto c = motions()) m = std::any_cast<motion::ArmMotion>(c->value);
+  }
+  ASSERT_GE(m->segments.size(), 2u);
+  const motion::MotionSegment& depart = m->segments[0];
+  EXPECT_EQ(depart.name, "depart");
+  EXPECT_FALSE(depart.holding);
+  ASSERT_GE(depart.path.size(), 2u);
+  EXPECT_EQ(depart.path.front(), r.arm.q);
+  EXPECT_EQ(m->segments[1].name, "move");
+  EXPECT_EQ(m->segments[1].path.front(), depart.path.back());
+  motion::RobotState clear = at->robot().arm;
+  clear.q = depart.path.back();
+  EXPECT_FALSE(at->planner().checker().InCollision(clear, {}));
+}
+
 TEST(OperatorsTest, PickLevelsAreNotCumulative) {
   const auto w = MakeWorld(SwapScene());
   const hpn::Domain d = MakePickPlaceDomain();
