@@ -43,6 +43,16 @@ std::vector<std::string> Pre(const hpn::Operator& op, const hpn::World& world, i
                                 : std::vector<hpn::Fluent>{});
 }
 
+// The robot at the end of `pick`'s lift, holding `id` in its grasp.
+RobotKnowledge HoldingAtLiftEnd(const PickPlaceWorld& w, const std::string& id,
+                                const motion::ArmMotion& pick) {
+  RobotKnowledge r = w.robot();
+  r.arm.q = pick.segments.back().path.back();
+  r.arm.held = motion::PickPlacePlanner::Held(*w.model().FindObject(id), *pick.grasp);
+  r.arm.gripper_opening_m = pick.grasp->width_m;
+  return r;
+}
+
 std::vector<std::string> S(std::vector<std::string> v) {
   std::sort(v.begin(), v.end());
   return v;
@@ -103,11 +113,7 @@ TEST(OperatorsTest, PlaceByLevel) {
   // Levels 3 and 4 with a real place motion: hold the box (picked), place it in park_a.
   const motion::ArmMotion pick = w->planner().PlanPick(w->robot().arm, "thing1");
   ASSERT_EQ(pick.status, motion::MotionStatus::kSolved) << pick.reason;
-  RobotKnowledge r = w->robot();
-  r.arm.q = pick.segments.back().path.back();
-  r.arm.held = motion::PickPlacePlanner::Held(*w->model().FindObject("thing1"), *pick.grasp);
-  r.arm.gripper_opening_m = pick.grasp->width_m;
-  const auto holding = MakeWorld(scene, {}, r);
+  const auto holding = MakeWorld(scene, {}, HoldingAtLiftEnd(*w, "thing1", pick));
   const motion::ArmMotion m =
       holding->planner().PlanPlace(holding->robot().arm,
                                    holding->planner().SuggestPlacements(
@@ -133,10 +139,7 @@ TEST(OperatorsTest, AHeldObjectTiltedInTheHandIsSetDownUpright) {
   const auto w = MakeWorld(scene);
   const motion::ArmMotion pick = w->planner().PlanPick(w->robot().arm, "thing1");
   ASSERT_EQ(pick.status, motion::MotionStatus::kSolved) << pick.reason;
-  RobotKnowledge r = w->robot();
-  r.arm.q = pick.segments.back().path.back();
-  r.arm.held = motion::PickPlacePlanner::Held(*w->model().FindObject("thing1"), *pick.grasp);
-  r.arm.gripper_opening_m = pick.grasp->width_m;
+  RobotKnowledge r = HoldingAtLiftEnd(*w, "thing1", pick);
   r.arm.q[5] -= 0.6;  // the wrist flexed: the box tilts
   const auto holding = MakeWorld(scene, {}, r);
   const worldmodel::ObjectModel held = *HeldObjectModel(*holding);
