@@ -163,24 +163,26 @@ class RayImage {
     n_az_ = static_cast<int>(std::ceil(2.0 * M_PI / bin_rad));
     n_el_ = static_cast<int>(std::ceil(M_PI / bin_rad));
     std::vector<std::uint32_t> bin_of;
+    std::vector<Ray> rays;
     bin_of.reserve(p.size());
-    rays_.reserve(p.size());
+    rays.reserve(p.size());
     for (const auto& q : p) {
       if (!use(q)) continue;
       const Eigen::Vector3d v = q - origin;
       const double r = v.norm();
       if (!(r > 1e-6)) continue;
       const Eigen::Vector3d u = v / r;
-      rays_.push_back({u, u.cwiseInverse(), r});
+      rays.push_back({u, u.cwiseInverse(), r});
       bin_of.push_back(static_cast<std::uint32_t>(
           Bin(AzBin(std::atan2(u.y(), u.x())), ElBin(std::asin(std::clamp(u.z(), -1.0, 1.0))))));
     }
+    // Counting sort by bin: the rays of bin b are rays_[start_[b] .. start_[b + 1]).
     start_.assign(static_cast<std::size_t>(n_az_) * n_el_ + 1, 0);
     for (const auto b : bin_of) ++start_[b + 1];
     for (std::size_t b = 1; b < start_.size(); ++b) start_[b] += start_[b - 1];
-    order_.resize(rays_.size());
+    rays_.resize(rays.size());
     std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
-    for (std::uint32_t i = 0; i < bin_of.size(); ++i) order_[fill[bin_of[i]]++] = i;
+    for (std::size_t i = 0; i < rays.size(); ++i) rays_[fill[bin_of[i]]++] = rays[i];
   }
 
   /// Over the rays through the cube of half edge `h` at `c`: `hits` end inside it, `through`
@@ -207,7 +209,7 @@ class RayImage {
       for (int k = 0; k < std::min(span, n_az_); ++k) {
         const int b = Bin((a0 + k) % n_az_, e);
         for (std::uint32_t n = start_[b]; n < start_[b + 1]; ++n) {
-          const Ray& ray = rays_[order_[n]];
+          const Ray& ray = rays_[n];
           // Most rays of the window miss the cube's bounding sphere: a cheap test first.
           const double along = v.dot(ray.u);
           if (v.squaredNorm() - along * along > reach2) continue;
@@ -255,8 +257,8 @@ class RayImage {
   Eigen::Vector3d origin_;
   double bin_;
   int n_az_ = 1, n_el_ = 1;
-  std::vector<Ray> rays_;
-  std::vector<std::uint32_t> start_, order_;
+  std::vector<Ray> rays_;  // sorted by bin
+  std::vector<std::uint32_t> start_;
 };
 
 // Dense bookkeeping is used up to this many cells (one byte each for the stereo layer).
