@@ -55,6 +55,9 @@ constexpr double kGripperTimeS = 0.5;
 constexpr double kReachedTolerance = 2e-3;
 // Sensor data newer than a command's end: later than this after joint_states showed the end.
 constexpr double kSettleS = 0.05;
+// How long a goal waits for a /joint_states message with every right-arm joint before it fails
+// (the topic's connection may come up after the sensors' ones).
+constexpr double kArmJointsWaitS = 5.0;
 
 double SecondsSince(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -520,6 +523,7 @@ class LiveNode : public LiveRobot {
                             [this](const std::string& status) { PublishStatus(status); }};
     std::string status;
     try {
+      WaitForArmJoints(kArmJointsWaitS);
       status = hooks_.plan_goal(request);
     } catch (const std::exception& e) {
       status = "planning failed: '" + text + "': " + e.what();
@@ -529,6 +533,25 @@ class LiveNode : public LiveRobot {
       planning_ = false;
     }
     if (!status.empty()) PublishStatus(status);
+  }
+
+  // Returns once a joint state names all of the right arm's joints; throws after `timeout_s`.
+  void WaitForArmJoints(double timeout_s) {
+    const auto t0 = Clock::now();
+    std::unique_lock<std::mutex> lock(joints_mutex_);
+    for (;;) {
+      try {
+        drivers::RightArmFromJoints(joints_);
+        return;
+      } catch (const std::invalid_argument& e) {
+        if (!::ros::ok() || stopping()) throw std::runtime_error("ROS shut down");
+        if (SecondsSince(t0) > timeout_s) {
+          throw std::runtime_error("no arm state on " + options_.joint_states_topic + " within " +
+                                   std::to_string(timeout_s) + " s (" + e.what() + ")");
+        }
+      }
+      joints_cv_.wait_for(lock, std::chrono::milliseconds(50));
+    }
   }
 
   bool OnDump(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {

@@ -425,5 +425,31 @@ TEST(LivePlanning, SigintWhileExecutingStopsCleanly) {
       << ReadFile(loop.dir / "live.log");
 }
 
+// With no /joint_states (here: no simulator at all) a goal waits a while for the arm's state,
+// then fails naming the topic; the node goes on and exits cleanly.
+TEST(LivePlanning, AGoalWithoutAnArmStateFailsNamingTheJointStatesTopic) {
+  ros::NodeHandle nh;
+  Listener heard(nh);
+  const fs::path dir = RosTestDir() / "no_joints";
+  fs::create_directories(dir);
+  pid_t live = Spawn({PICKPLACE_BIN, "live", "__name:=no_joints_live", "--scene", PICKPLACE_SCENE},
+                     dir / "live.log");
+  ChildGuard guard{&live};
+  auto goal_pub = nh.advertise<std_msgs::String>("/pickplace/goal", 5);
+  ASSERT_TRUE(WaitFor([&] { return goal_pub.getNumSubscribers() > 0; }, 30.0 * kSlowdown))
+      << ReadFile(dir / "live.log");
+  Publish(goal_pub, "KIn(thing1, park_a)");
+  ASSERT_TRUE(WaitFor([&] { return !heard.StatusFrom(0, kFinal).empty(); }, 60.0 * kSlowdown))
+      << heard.AllStatuses() << ReadFile(dir / "live.log");
+  const std::string status = heard.StatusFrom(0, kFinal);
+  EXPECT_EQ(status.rfind("planning failed: 'KIn(thing1, park_a)': no arm state on /joint_states "
+                         "within 5",
+                         0),
+            0u)
+      << status;
+  EXPECT_EQ(InterruptAndWait(live, 30.0), 0) << ReadFile(dir / "live.log");
+  EXPECT_EQ(SanitizerReport(ReadFile(dir / "live.log")), "") << ReadFile(dir / "live.log");
+}
+
 }  // namespace
 }  // namespace pickplace::drivers::ros1
