@@ -175,6 +175,17 @@ bool PathIsValid(const CollisionChecker& checker, const RobotState& like, const 
                  const CollisionQuery& query, double resolution_m, int* first_bad) {
   if (first_bad) *first_bad = -1;
   if (path.empty()) return true;
+  // Within the joints' limits (with the robot's own 1e-6 rad slack): a straight segment between
+  // two such waypoints stays within them.
+  const auto& limits = worldmodel::Pr2RightArmJoints();
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    for (int j = 0; j < 7; ++j) {
+      if (!worldmodel::WithinLimits(limits[j], path[i][j], 1e-6)) {
+        if (first_bad) *first_bad = static_cast<int>(i == 0 ? 0 : i - 1);
+        return false;
+      }
+    }
+  }
   const double reach = HeldReachM(like);
   if (!StateValid(checker, like, path.front(), query)) {
     if (first_bad) *first_bad = 0;

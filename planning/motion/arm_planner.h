@@ -52,8 +52,9 @@ MoveResult PlanMove(const CollisionChecker& checker, const RobotState& start,
                     const worldmodel::ArmJoints& goal, const CollisionQuery& query,
                     const MoveParams& params = {}, const Deadline& deadline = {});
 
-/// True when every state along the path (densely, so that no robot point moves more than
-/// `resolution_m` between checks) is collision-free under `query`. `like` gives the torso,
+/// True when every waypoint is within the arm's joint limits and every state along the path
+/// (densely, so that no robot point moves more than `resolution_m` between checks) is
+/// collision-free under `query`. `like` gives the torso,
 /// gripper and held object. When `first_bad` is given it receives the index of the segment that
 /// fails (or -1).
 bool PathIsValid(const CollisionChecker& checker, const RobotState& like, const ArmPath& path,

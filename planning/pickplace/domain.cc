@@ -14,6 +14,7 @@
 #include "planning/motion/straight_line.h"
 #include "worldmodel/overlap.h"
 #include "worldmodel/robot/pr2_arm.h"
+#include "worldmodel/robot/pr2_model.h"
 #include "worldmodel/shape.h"
 
 namespace pickplace::planning::pickplace {
@@ -274,6 +275,9 @@ MotionStart StartOfMotion(const PickPlaceWorld& world, const motion::PickPlacePl
       for (double sign : {-1.0, 1.0}) {
         motion::RobotState s = out.state;
         s.q[joint] += sign * step;
+        if (!worldmodel::WithinLimits(worldmodel::Pr2RightArmJoints()[joint], s.q[joint])) {
+          continue;
+        }
         if (planner.checker().InCollision(s, normal)) continue;
         if (!motion::PathIsValid(planner.checker(), out.state, {out.state.q, s.q}, leaving,
                                  resolution)) {

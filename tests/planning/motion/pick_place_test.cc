@@ -94,6 +94,30 @@ TEST(PlanMoveTest, ReachesIntoTheCabinetWithADenselyFreePath) {
   EXPECT_TRUE(DenselyFree(checker, start, r.path, {}));
 }
 
+// A path is valid only within the arm's joint limits (the robot rejects any other), however
+// free its states are: a departure's joint step past the shoulder's lift limit was planned so.
+TEST(TrajectoryValidityTest, AWaypointOutsideTheJointLimitsMakesThePathInvalid) {
+  const SwapWorld& w = Swap();
+  const CollisionChecker checker(w.world.collision_map);
+  const RobotState start = w.Start();
+  const auto& lift = worldmodel::Pr2RightArmJoints()[1];
+  ArmJoints inside = start.q, outside = start.q, at_limit = start.q;
+  inside[1] = lift.lower + 0.05;
+  outside[1] = lift.lower - 0.05;
+  at_limit[1] = lift.lower;
+  ASSERT_TRUE(PathIsValid(checker, start, {start.q, inside, at_limit}, {}, 0.01));
+  int bad = -2;
+  EXPECT_FALSE(PathIsValid(checker, start, {start.q, inside, outside}, {}, 0.01, &bad));
+  EXPECT_EQ(bad, 1) << "the segment into the waypoint outside";
+  EXPECT_FALSE(PathIsValid(checker, start, {outside, inside}, {}, 0.01, &bad));
+  EXPECT_EQ(bad, 0);
+  // Continuous joints (forearm and wrist roll) have no limits.
+  ArmJoints rolled = start.q;
+  rolled[4] += 2 * M_PI;  // the same arm, past +-pi
+  rolled[6] -= 2 * M_PI;
+  EXPECT_TRUE(PathIsValid(checker, start, {rolled}, {}, 0.01));
+}
+
 TEST(PlanMoveTest, StatusesForBadStartsGoalsAndDeadlines) {
   const SwapWorld& w = Swap();
   const CollisionChecker checker(w.world.collision_map);
