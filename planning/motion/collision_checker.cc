@@ -553,17 +553,11 @@ void CollisionChecker::Impl::BuildWorld(const worldmodel::CollisionMap& map) {
   for (const auto& [bits, channel] :
        {std::pair<const internal::OccupancyBits*, int>{&stereo_bits, kStereo},
         std::pair<const internal::OccupancyBits*, int>{&laser_bits, kLaser}}) {
-    const std::vector<std::uint16_t> d = internal::CubeDistanceTransform(*bits, cap_cells);
-    for (int z = 0; z < grid_box.size.z(); ++z) {
-      for (int y = 0; y < grid_box.size.y(); ++y) {
-        const Eigen::Vector3i row = grid_box.lo + Eigen::Vector3i(0, y, z);
-        std::size_t src = ext.Linear(row);
-        std::size_t dst = grid_box.Linear(row);
-        for (int x = 0; x < grid_box.size.x(); ++x, ++src, ++dst) {
-          const std::uint16_t v = d[src];
-          grid[dst][channel] = v < table.size() ? table[v] : kSaturated;
-        }
-      }
+    // Only the grid's cells (the bits' box is the grid grown by the cap).
+    const std::vector<std::uint16_t> d =
+        internal::CubeDistanceTransform(*bits, cap_cells, grid_box);
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      grid[i][channel] = d[i] < table.size() ? table[d[i]] : kSaturated;
     }
   }
   for (const auto& k : known) {

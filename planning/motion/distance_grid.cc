@@ -120,53 +120,130 @@ void Transform1D(const std::uint32_t* g, int n, std::uint32_t cap, std::uint32_t
 }  // namespace
 
 std::vector<std::uint16_t> CubeDistanceTransform(const OccupancyBits& bits, int cap_cells) {
+  return CubeDistanceTransform(bits, cap_cells, bits.box());
+}
+
+std::vector<std::uint16_t> CubeDistanceTransform(const OccupancyBits& bits, int cap_cells,
+                                                 const CellBox& out) {
   constexpr std::uint32_t kFar = std::numeric_limits<std::uint32_t>::max();
+  constexpr int kNone = std::numeric_limits<int>::max();
   const CellBox& box = bits.box();
-  const int nx = box.size.x(), ny = box.size.y(), nz = box.size.z();
+  if ((out.size.array() <= 0).any() || !box.Contains(out.lo) ||
+      !box.Contains(out.lo + out.size - Eigen::Vector3i::Ones())) {
+    throw std::invalid_argument("CubeDistanceTransform: the output box must lie in the bits' box");
+  }
+  std::vector<std::uint16_t> d(out.Count(), kFarQuarterCells);
   // Partial sums above the cap can be dropped: every candidate through them ends above the cap,
   // where the result is only "far" (a lower bound) anyway.
   const std::uint32_t cap = std::min<std::uint32_t>(
       4u * static_cast<std::uint32_t>(cap_cells) * static_cast<std::uint32_t>(cap_cells),
       kFarQuarterCells - 1);
-  std::vector<std::uint16_t> d(box.Count(), kFarQuarterCells);
-  const int n_max = std::max({nx, ny, nz});
-  std::vector<std::uint32_t> in(n_max), out(n_max);
-  std::vector<int> v(n_max);
-  std::vector<double> zs(n_max + 1);
+  // Box-relative coordinates from here on. The set cells' bounds: a cell cap_cells + 1 or more
+  // cells beyond them along an axis is farther than the cap from every cube ((2 (cap + 1) - 1)^2
+  // > 4 cap^2), so each pass runs only within the bounds grown by that much (`w`), and only on
+  // the lines the later passes read.
+  const int ex = box.size.x(), ey = box.size.y(), ez = box.size.z();
+  Eigen::Vector3i set_lo = Eigen::Vector3i::Constant(kNone), set_hi = -set_lo;
+  for (int z = 0; z < ez; ++z) {
+    for (int y = 0; y < ey; ++y) {
+      if (bits.RowEmpty(box.lo.y() + y, box.lo.z() + z)) continue;
+      const std::uint64_t* row = bits.RowBits(box.lo.y() + y, box.lo.z() + z);
+      int first = kNone, last = -1;
+      for (int w = 0; w < (ex + 63) / 64; ++w) {
+        if (!row[w]) continue;
+        first = std::min(first, 64 * w + __builtin_ctzll(row[w]));
+        last = 64 * w + 63 - __builtin_clzll(row[w]);
+      }
+      set_lo = set_lo.cwiseMin(Eigen::Vector3i(first, y, z));
+      set_hi = set_hi.cwiseMax(Eigen::Vector3i(last, y, z));
+    }
+  }
+  if (set_lo.x() == kNone) return d;
+  const Eigen::Vector3i grow = Eigen::Vector3i::Constant(cap_cells + 1);
+  const Eigen::Vector3i w_lo = (set_lo - grow).cwiseMax(0);
+  const Eigen::Vector3i w_hi = (set_hi + grow + Eigen::Vector3i::Ones()).cwiseMin(box.size);
+  const Eigen::Vector3i off = out.lo - box.lo;
+  // What the result needs: [o_lo, o_hi), the part of out within w.
+  const Eigen::Vector3i o_lo = off.cwiseMax(w_lo);
+  const Eigen::Vector3i o_hi = (off + out.size).cwiseMin(w_hi);
+  if ((o_lo.array() >= o_hi.array()).any()) return d;
+  const int nx = o_hi.x() - o_lo.x();  // pass 1 writes, passes 2 and 3 run on these x
+  const int ny = w_hi.y() - w_lo.y(), nz = w_hi.z() - w_lo.z();
+
+  // The stage between passes: x over [o_lo.x, o_hi.x), y and z over w (pass 2's lines run over
+  // every y of w, pass 3's over every z).
   const std::size_t sy = static_cast<std::size_t>(nx);
   const std::size_t sz = sy * static_cast<std::size_t>(ny);
-  // One pass along an axis: n cells, `stride` apart, starting at `first`.
-  const auto pass = [&](std::size_t first, std::size_t stride, int n) {
+  std::vector<std::uint16_t> stage(sz * static_cast<std::size_t>(nz), kFarQuarterCells);
+  const int n_max = std::max({ex, ey, ez});
+  std::vector<std::uint32_t> in(n_max), res(n_max);
+  std::vector<int> v(n_max);
+  std::vector<double> zs(n_max + 1);
+  std::vector<int> nearest(ex);
+  // Pass 1, along x, from the bits: the distance to the nearest set cell of the row.
+  for (int z = w_lo.z(); z < w_hi.z(); ++z) {
+    for (int y = w_lo.y(); y < w_hi.y(); ++y) {
+      if (bits.RowEmpty(box.lo.y() + y, box.lo.z() + z)) continue;
+      const std::uint64_t* row = bits.RowBits(box.lo.y() + y, box.lo.z() + z);
+      // nearest[x]: |x - the nearest set cell|, from a left and a right sweep over w.
+      int last = kNone;
+      for (int x = w_lo.x(); x < w_hi.x(); ++x) {
+        if ((row[x >> 6] >> (x & 63)) & 1) last = x;
+        nearest[x] = last == kNone ? kNone : x - last;
+      }
+      last = kNone;
+      for (int x = w_hi.x() - 1; x >= w_lo.x(); --x) {
+        if ((row[x >> 6] >> (x & 63)) & 1) last = x;
+        if (last != kNone) nearest[x] = std::min(nearest[x], last - x);
+      }
+      std::uint16_t* dst = stage.data() + (y - w_lo.y()) * sy + (z - w_lo.z()) * sz;
+      for (int x = 0; x < nx; ++x) {
+        const int delta = nearest[x + o_lo.x()];
+        if (delta == kNone) continue;
+        const std::uint32_t q = delta == 0 ? 0u
+                                           : static_cast<std::uint32_t>(2 * delta - 1) *
+                                                 static_cast<std::uint32_t>(2 * delta - 1);
+        if (q <= cap) dst[x] = static_cast<std::uint16_t>(q);
+      }
+    }
+  }
+  // One pass along a line: n values `stride` apart from `src`; results [from, from + count) of
+  // the line written `out_stride` apart from `dst` (which may be within the line: the line is
+  // read first). A line that is all far has only far results: nothing is written.
+  const auto pass = [&](const std::uint16_t* src, std::size_t stride, int n, int from, int count,
+                        std::uint16_t* dst, std::size_t out_stride) {
     bool any = false;
     for (int i = 0; i < n; ++i) {
-      const std::uint16_t value = d[first + i * stride];
+      const std::uint16_t value = src[i * stride];
       in[i] = value == kFarQuarterCells ? kFar : value;
       any = any || value != kFarQuarterCells;
     }
     if (!any) return;
-    Transform1D(in.data(), n, cap, out.data(), v.data(), zs.data());
-    for (int i = 0; i < n; ++i) {
-      d[first + i * stride] =
-          out[i] == kFar ? kFarQuarterCells : static_cast<std::uint16_t>(out[i]);
+    Transform1D(in.data(), n, cap, res.data(), v.data(), zs.data());
+    for (int i = 0; i < count; ++i) {
+      const std::uint32_t r = res[from + i];
+      dst[i * out_stride] = r == kFar ? kFarQuarterCells : static_cast<std::uint16_t>(r);
     }
   };
-  // Pass 1, along x, from the bits.
+  // Pass 2, along y, for every z of w, in place: the y of the result.
+  const int y_from = o_lo.y() - w_lo.y(), y_count = o_hi.y() - o_lo.y();
   for (int z = 0; z < nz; ++z) {
-    for (int y = 0; y < ny; ++y) {
-      if (bits.RowEmpty(box.lo.y() + y, box.lo.z() + z)) continue;
-      const std::size_t first = y * sy + z * sz;
-      for (int x = 0; x < nx; ++x) {
-        d[first + x] = bits.Test(box.lo + Eigen::Vector3i(x, y, z)) ? 0 : kFarQuarterCells;
-      }
-      pass(first, 1, nx);
+    for (int x = 0; x < nx; ++x) {
+      std::uint16_t* first = stage.data() + x + z * sz;
+      pass(first, sy, ny, y_from, y_count, first + y_from * sy, sy);
     }
   }
-  // Pass 2, along y; pass 3, along z (x innermost, so that neighbouring columns share lines).
-  for (int z = 0; z < nz; ++z) {
-    for (int x = 0; x < nx; ++x) pass(x + z * sz, sy, ny);
-  }
-  for (int y = 0; y < ny; ++y) {
-    for (int x = 0; x < nx; ++x) pass(x + y * sy, sz, nz);
+  // Pass 3, along z, for the y of the result (x innermost, so that neighbouring lines share
+  // cache lines): the z of the result, into d (out's layout).
+  const int z_from = o_lo.z() - w_lo.z(), z_count = o_hi.z() - o_lo.z();
+  const std::size_t dy = static_cast<std::size_t>(out.size.x());
+  const std::size_t dz = dy * static_cast<std::size_t>(out.size.y());
+  for (int y = 0; y < y_count; ++y) {
+    for (int x = 0; x < nx; ++x) {
+      std::uint16_t* dst = d.data() + (o_lo.x() - off.x() + x) + (o_lo.y() - off.y() + y) * dy +
+                           (o_lo.z() - off.z()) * dz;
+      pass(stage.data() + x + (y_from + y) * sy, sz, nz, z_from, z_count, dst, dz);
+    }
   }
   return d;
 }

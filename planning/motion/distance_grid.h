@@ -85,6 +85,9 @@ class OccupancyBits {
   bool Test(const Eigen::Vector3i& c) const;
   /// True when no cell of row (y, z) is set.
   bool RowEmpty(int y, int z) const;
+  /// The bits of row (y, z) (absolute cell indices within the box): x = lo.x() + 64 w + b is
+  /// bit b of word w.
+  const std::uint64_t* RowBits(int y, int z) const { return Row(y, z); }
 
   /// Calls f(cell) for every set cell of row (y, z) with x0 <= x <= x1 (clipped to the box), in
   /// increasing x; stops and returns true as soon as f does.
@@ -127,6 +130,13 @@ class OccupancyBits {
 /// the cube, not to its centre. Layout x fastest, as CellBox::Linear.
 inline constexpr std::uint16_t kFarQuarterCells = 0xffff;
 std::vector<std::uint16_t> CubeDistanceTransform(const OccupancyBits& bits, int cap_cells);
+
+/// The same values for the cells of `out` only (a box inside `bits.box()`; every set cell of
+/// `bits` still counts), laid out as out.Linear. Each pass runs only on the lines the later
+/// passes read: about half the work of the whole box when `out` is the box shrunk by the cap.
+/// Throws std::invalid_argument when `out` is not inside `bits.box()`.
+std::vector<std::uint16_t> CubeDistanceTransform(const OccupancyBits& bits, int cap_cells,
+                                                 const CellBox& out);
 
 /// Distance (metres, 0 inside) from a point to a shape, with the shape's transform precomputed:
 /// the same value as max(worldmodel::SignedDistance, 0) up to rounding, several times faster.

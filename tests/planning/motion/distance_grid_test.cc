@@ -96,6 +96,67 @@ TEST(CubeDistanceTransform, EqualsBruteForceDistanceToCubes) {
   }
 }
 
+// The transform of a sub-box (the collision checker's grid inside the box grown by the cap) is
+// exact there, whether the set cells lie anywhere or in one corner only (the passes then run
+// only near them); every set cell counts, also those outside the sub-box.
+TEST(CubeDistanceTransform, ASubBoxIsExactWhereverTheSetCellsLie) {
+  for (const int seed : {1, 2, 3, 4, 5, 6}) {
+    std::mt19937 rng(seed);
+    const CellBox box{{-9, 4, -5}, {71, 23, 37}};  // more than one 64-bit word per row
+    OccupancyBits bits(0.01, box);
+    std::vector<Eigen::Vector3i> occupied;
+    // Seeds 1-3 anywhere; 4-6 in a corner block only (the rest of the box beyond the cap).
+    const Eigen::Vector3i hi = seed <= 3 ? box.size : Eigen::Vector3i(9, 7, 8);
+    for (int i = 0; i < 3 + 4 * seed; ++i) {
+      const Eigen::Vector3i c(std::uniform_int_distribution<int>(0, hi.x() - 1)(rng),
+                              std::uniform_int_distribution<int>(0, hi.y() - 1)(rng),
+                              std::uniform_int_distribution<int>(0, hi.z() - 1)(rng));
+      if (bits.Set(box.lo + c)) occupied.push_back(box.lo + c);
+    }
+    const int cap = 6;
+    // Brute force in quarter cells squared, as above; far beyond the cap.
+    const auto expected = [&](const Eigen::Vector3i& c) {
+      long best = -1;
+      for (const auto& o : occupied) {
+        long s = 0;
+        for (int a = 0; a < 3; ++a) {
+          const int delta = std::abs(c[a] - o[a]);
+          if (delta) s += (2L * delta - 1) * (2L * delta - 1);
+        }
+        if (best < 0 || s < best) best = s;
+      }
+      return best >= 0 && best <= 4L * cap * cap ? static_cast<std::uint16_t>(best)
+                                                 : kFarQuarterCells;
+    };
+    for (int trial = 0; trial < 5; ++trial) {
+      CellBox out;
+      for (int a = 0; a < 3; ++a) {
+        const int lo = std::uniform_int_distribution<int>(0, box.size[a] - 1)(rng);
+        const int size = std::uniform_int_distribution<int>(1, box.size[a] - lo)(rng);
+        out.lo[a] = box.lo[a] + lo;
+        out.size[a] = size;
+      }
+      if (trial == 0) out = box;
+      const auto part = CubeDistanceTransform(bits, cap, out);
+      ASSERT_EQ(part.size(), out.Count());
+      for (int k = 0; k < out.size.z(); ++k) {
+        for (int j = 0; j < out.size.y(); ++j) {
+          for (int i = 0; i < out.size.x(); ++i) {
+            const Eigen::Vector3i c = out.lo + Eigen::Vector3i(i, j, k);
+            ASSERT_EQ(part[out.Linear(c)], expected(c))
+                << "seed " << seed << " trial " << trial << " cell " << c.transpose();
+          }
+        }
+      }
+    }
+  }
+  OccupancyBits bits(0.01, CellBox{{0, 0, 0}, {5, 4, 3}});
+  EXPECT_THROW(CubeDistanceTransform(bits, 3, CellBox{{1, 1, 1}, {5, 1, 1}}),
+               std::invalid_argument);
+  EXPECT_THROW(CubeDistanceTransform(bits, 3, CellBox{{0, 0, 0}, {0, 1, 1}}),
+               std::invalid_argument);
+}
+
 TEST(CubeDistanceTransform, EmptyBitsAreFarEverywhere) {
   OccupancyBits bits(0.01, CellBox{{0, 0, 0}, {5, 4, 3}});
   for (const auto v : CubeDistanceTransform(bits, 10)) EXPECT_EQ(v, kFarQuarterCells);
