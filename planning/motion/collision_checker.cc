@@ -67,8 +67,8 @@ inline bool FreeSq(std::uint8_t q, double r, double e2) {
   return t >= 0 && t * t >= e2;
 }
 /// True when the bound proves contact (q is at most 1 mm + rounding below the true distance).
-inline bool CertainHit(std::uint8_t q, double r, double e) {
-  return q < kSaturated && (q + 1) * kQuantumM + 2e-7 + e <= r;
+inline bool CertainHit(std::uint8_t q, double r, double e, int extra_q = 0) {
+  return q < kSaturated && (q + extra_q + 1) * kQuantumM + 2e-7 + e <= r;
 }
 
 /// The sink of a yes/no query: stops at the first contact and never looks at it, so a contact may
@@ -319,6 +319,9 @@ struct CollisionChecker::Impl {
   // Occupancy at cell_m over grid_box grown by the transform's reach.
   internal::OccupancyBits stereo_bits, laser_bits;
   int laser_factor = 0;  ///< laser cell / grid cell when an integer (laser_bits exact), else 0
+  /// How far (quanta) the grid's laser channel may lie below the distance itself, beyond the
+  /// quantum (0 when it is transformed on the grid's lattice): upper bounds add it.
+  int laser_slack_q = 0;
   SparseLayer stereo_sparse, laser_sparse;
 
   // Arm model.
@@ -339,6 +342,8 @@ struct CollisionChecker::Impl {
 
   // ---- construction ----
   void BuildWorld(const worldmodel::CollisionMap& map);
+  /// The laser channel of the grid when laser cells are laser_factor >= 2 grid cells wide.
+  void LaserTransformOnItsLattice(const std::vector<Eigen::Vector3d>& laser_centres);
   void BuildArm();
   void BuildBody();
 
@@ -550,15 +555,18 @@ void CollisionChecker::Impl::BuildWorld(const worldmodel::CollisionMap& map) {
   for (std::size_t i = 0; i < table.size(); ++i) {
     table[i] = internal::QuantiseDown(0.5 * cell_m * std::sqrt(static_cast<double>(i)));
   }
-  for (const auto& [bits, channel] :
-       {std::pair<const internal::OccupancyBits*, int>{&stereo_bits, kStereo},
-        std::pair<const internal::OccupancyBits*, int>{&laser_bits, kLaser}}) {
-    // Only the grid's cells (the bits' box is the grid grown by the cap).
-    const std::vector<std::uint16_t> d =
-        internal::CubeDistanceTransform(*bits, cap_cells, grid_box);
+  // Only the grid's cells (the bits' box is the grid grown by the cap).
+  const auto transform = [&](const internal::OccupancyBits& bits, int channel) {
+    const std::vector<std::uint16_t> d = internal::CubeDistanceTransform(bits, cap_cells, grid_box);
     for (std::size_t i = 0; i < d.size(); ++i) {
       grid[i][channel] = d[i] < table.size() ? table[d[i]] : kSaturated;
     }
+  };
+  transform(stereo_bits, kStereo);
+  if (laser_factor >= 2) {
+    LaserTransformOnItsLattice(laser_centres);
+  } else {
+    transform(laser_bits, kLaser);
   }
   for (const auto& k : known) {
     internal::RasteriseShapeDistance(k.shape, cell_m, grid_box, kChannels,
@@ -578,8 +586,64 @@ void CollisionChecker::Impl::BuildWorld(const worldmodel::CollisionMap& map) {
         const std::uint8_t m = std::min(std::min(q[0], q[1]), std::min(q[2], q[3]));
         std::uint8_t& c = coarse[row + (x >> 1)];
         c = std::min(c, m);
+        // The upper bound: the laser channel's value is up to laser_slack_q below its own.
+        const std::uint8_t laser_hi = static_cast<std::uint8_t>(std::min<int>(
+            kSaturated, q[kLaser] == kSaturated ? kSaturated : q[kLaser] + laser_slack_q));
+        const std::uint8_t m_hi = std::min({q[kFixed], q[kMovable], q[kStereo], laser_hi});
         std::uint8_t& h = coarse_hi[row + (x >> 1)];
-        h = std::max(h, m);
+        h = std::max(h, m_hi);
+      }
+    }
+  }
+}
+
+void CollisionChecker::Impl::LaserTransformOnItsLattice(
+    const std::vector<Eigen::Vector3d>& laser_centres) {
+  // The transform runs on the laser's own lattice (laser_factor^3 times fewer cells, lines
+  // laser_factor times shorter), and each grid cell takes the distance from the centre of the
+  // laser-lattice cell it lies in, less the farthest a grid cell's centre is from that centre
+  // (the triangle inequality): a lower bound up to `slack` below the grid cell's own distance,
+  // which is all the grid promises (LaserExact decides near laser cells).
+  const int f = laser_factor;
+  const double laser_m = map_params.laser_resolution_m;  // cell_m * f, to 1e-9 relative
+  const double slack = std::sqrt(3.0) * 0.5 * (f - 1) * cell_m + 1e-9;
+  // The grid cell's own distance d is within `slack` of the lattice cell centre's dc, so a stored
+  // value v = QuantiseDown(dc - slack) bounds it from above by (v + 1) quanta + 2 slack.
+  laser_slack_q = static_cast<int>(std::ceil(2 * slack / internal::kQuantumM));
+  const auto coarse_of = [f](const Eigen::Vector3i& c) {
+    return Eigen::Vector3i(FloorDiv(c.x(), f), FloorDiv(c.y(), f), FloorDiv(c.z(), f));
+  };
+  // Every laser cell within the transform's reach of the grid (the fine bits' box, grown).
+  const CellBox& ext = laser_bits.box();
+  CellBox lattice;
+  lattice.lo = coarse_of(ext.lo);
+  lattice.size =
+      coarse_of(ext.lo + ext.size - Eigen::Vector3i::Ones()) - lattice.lo + Eigen::Vector3i::Ones();
+  internal::OccupancyBits bits(laser_m, lattice);
+  for (const auto& c : laser_centres) bits.Set(CellOf(c, laser_m));
+  CellBox out;
+  out.lo = coarse_of(grid_box.lo);
+  out.size = coarse_of(grid_box.lo + grid_box.size - Eigen::Vector3i::Ones()) - out.lo +
+             Eigen::Vector3i::Ones();
+  // Far (beyond the cap) must still mean at least kMaxStoredM after the slack.
+  const int cap = static_cast<int>(std::ceil((internal::kMaxStoredM + slack) / laser_m)) + 1;
+  const std::vector<std::uint16_t> d = internal::CubeDistanceTransform(bits, cap, out);
+  std::vector<std::uint8_t> table(4 * cap * cap + 1);
+  for (std::size_t i = 0; i < table.size(); ++i) {
+    table[i] = internal::QuantiseDown(0.5 * laser_m * std::sqrt(static_cast<double>(i)) - slack);
+  }
+  std::vector<std::size_t> column(grid_box.size.x());  // x offset of each grid column in `d`
+  for (int x = 0; x < grid_box.size.x(); ++x) {
+    column[x] = static_cast<std::size_t>(FloorDiv(grid_box.lo.x() + x, f) - out.lo.x());
+  }
+  for (int z = 0; z < grid_box.size.z(); ++z) {
+    for (int y = 0; y < grid_box.size.y(); ++y) {
+      const Eigen::Vector3i row = grid_box.lo + Eigen::Vector3i(0, y, z);
+      const std::uint16_t* src = d.data() + out.Linear(coarse_of(row)) - column[0];
+      auto* dst = &grid[grid_box.Linear(row)];
+      for (int x = 0; x < grid_box.size.x(); ++x) {
+        const std::uint16_t v = src[column[x]];
+        dst[x][kLaser] = v < table.size() ? table[v] : kSaturated;
       }
     }
   }
@@ -835,9 +899,9 @@ bool CollisionChecker::Impl::SphereWorldFine(const Eigen::Vector3d& p, double r,
     if (hit && sink(CollisionHit{CollisionLayer::kStereoPoints, ""})) return true;
   }
   if (rules.laser && (!q || !Free((*q)[kLaser], r, e))) {
-    const bool hit =
-        (q && laser_factor > 0 && rules.band_surfaces.empty() && CertainHit((*q)[kLaser], r, e)) ||
-        LaserExact(p, r, rules);
+    const bool hit = (q && laser_factor > 0 && rules.band_surfaces.empty() &&
+                      CertainHit((*q)[kLaser], r, e, laser_slack_q)) ||
+                     LaserExact(p, r, rules);
     if (hit && sink(CollisionHit{CollisionLayer::kLaserPoints, ""})) return true;
   }
   return false;
