@@ -12,8 +12,11 @@ namespace pickplace::planning::motion {
 struct MoveParams {
   /// An OMPL geometric planner by name (see MovePlannerNames()); RRT-Connect by default.
   std::string planner = "RRTConnect";
-  /// The planner's range (maximum extension), radians in joint space; 0 keeps OMPL's default.
-  double range_rad = 0.0;
+  /// The planner's range (maximum extension), radians in joint space; 0 keeps OMPL's default
+  /// (a fifth of the space's extent, ~2.6 rad here). 0.4 rad: the long extensions failed their
+  /// dense motion checks into the cabinet (`motion_bench --queries 60`, place at loc_back median
+  /// 55 -> 27 ms, p95 216 -> 69 ms; soup first's motion CPU 0.7 -> 0.2 s).
+  double range_rad = 0.4;
   /// Motion checks: consecutive checked states are close enough that no point of the arm, gripper
   /// or held object moves more than this (from per-joint lever arms, MaxPointDisplacementM). With
   /// the collision model's 1 cm padding, 1 cm leaves no gap between checked states.
