@@ -279,14 +279,22 @@ void RasteriseShapeDistance(const worldmodel::Shape& shape, double cell_m, const
   const Eigen::Vector3i b =
       CellOf(hi + reach, cell_m).cwiseMin(box.lo + box.size - Eigen::Vector3i::Ones());
   const FastShapeDistance distance(shape);
+  // Along a row the point moves by one cell in x: in the shape's frame by a fixed step (the
+  // sum drifts by about 1e-16 m per cell). Beyond the stored range the slot keeps its value.
+  const Eigen::Vector3d step = distance.LocalStep(Eigen::Vector3d(cell_m, 0, 0));
+  const double far = kMaxStoredM + 1e-7;
+  const double far_sq = far * far;
   for (int z = a.z(); z <= b.z(); ++z) {
     for (int y = a.y(); y <= b.y(); ++y) {
-      for (int x = a.x(); x <= b.x(); ++x) {
-        const Eigen::Vector3i c(x, y, z);
+      const Eigen::Vector3i first(a.x(), y, z);
+      Eigen::Vector3d q = distance.ToLocal(CellCentre(first, cell_m));
+      std::uint8_t* slot = cells + box.Linear(first) * stride + channel;
+      for (int x = a.x(); x <= b.x(); ++x, q += step, slot += stride) {
         // FastShapeDistance equals worldmodel::SignedDistance (clamped at 0) to about 1e-15 m
         // (tests/planning/motion/distance_grid_test.cc); QuantiseDown's 1e-7 m guard covers that.
-        std::uint8_t& slot = cells[box.Linear(c) * stride + channel];
-        slot = std::min(slot, QuantiseDown(distance(CellCentre(c, cell_m))));
+        const double d2 = distance.LocalSquared(q);
+        if (d2 >= far_sq) continue;
+        *slot = std::min(*slot, QuantiseDown(std::sqrt(d2)));
       }
     }
   }

@@ -143,14 +143,18 @@ std::vector<std::uint16_t> CubeDistanceTransform(const OccupancyBits& bits, int 
 class FastShapeDistance {
  public:
   explicit FastShapeDistance(const worldmodel::Shape& shape);
-  double operator()(const Eigen::Vector3d& p) const {
-    const Eigen::Vector3d q = R_shape_base_ * (p - centre_);
+  double operator()(const Eigen::Vector3d& p) const { return std::sqrt(LocalSquared(ToLocal(p))); }
+  /// p in the shape's frame, and a displacement of p there.
+  Eigen::Vector3d ToLocal(const Eigen::Vector3d& p) const { return R_shape_base_ * (p - centre_); }
+  Eigen::Vector3d LocalStep(const Eigen::Vector3d& dp) const { return R_shape_base_ * dp; }
+  /// The squared distance of a point given in the shape's frame.
+  double LocalSquared(const Eigen::Vector3d& q) const {
     if (box_) {
-      return (q.cwiseAbs() - half_).cwiseMax(0.0).norm();
+      return (q.cwiseAbs() - half_).cwiseMax(0.0).squaredNorm();
     }
     const double radial = std::max(std::sqrt(q.x() * q.x() + q.y() * q.y()) - half_.x(), 0.0);
     const double axial = std::max(std::abs(q.z()) - half_.z(), 0.0);
-    return std::sqrt(radial * radial + axial * axial);
+    return radial * radial + axial * axial;
   }
   /// Axis-aligned bounds of the shape (frame of the shape).
   const Eigen::Vector3d& aabb_lo() const { return lo_; }
