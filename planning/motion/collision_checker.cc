@@ -346,6 +346,9 @@ struct CollisionChecker::Impl {
   void LaserTransformOnItsLattice(const std::vector<Eigen::Vector3d>& laser_centres);
   void BuildArm();
   void BuildBody();
+  /// BuildArm and BuildBody, or a copy of what they built for the same robot parameters and
+  /// torso range (they depend on nothing else; ~7 ms, once per world revision otherwise).
+  void BuildRobot();
 
   // ---- queries ----
   Rules ResolveRules(const CollisionExceptions& except, const std::string* held_id) const;
@@ -730,6 +733,68 @@ void CollisionChecker::Impl::BuildArm() {
   fast_spheres = true;
 }
 
+namespace {
+
+// What BuildArm and BuildBody make.
+struct RobotPart {
+  double padding_m, gripper_opening_m, torso_min_m, torso_max_m;  // the key
+  bool fast_fk, fast_spheres, fast_body;
+  Eigen::Vector3d pan_at_zero_torso;
+  std::vector<TemplateSphere> spheres;
+  std::vector<SphereGroup> groups;
+  double template_opening;
+  std::vector<BodyBox> body;
+  internal::ShapeDistanceGrid body_torso_grid, body_base_grid;
+};
+
+}  // namespace
+
+void CollisionChecker::Impl::BuildRobot() {
+  static std::mutex mutex;
+  static std::vector<RobotPart> cache;  // a few entries: planners share their parameters
+  const auto matches = [this](const RobotPart& r) {
+    return r.padding_m == params.robot.padding_m &&
+           r.gripper_opening_m == params.robot.gripper_opening_m &&
+           r.torso_min_m == params.torso_min_m && r.torso_max_m == params.torso_max_m;
+  };
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    for (const RobotPart& r : cache) {
+      if (!matches(r)) continue;
+      fast_fk = r.fast_fk;
+      fast_spheres = r.fast_spheres;
+      fast_body = r.fast_body;
+      pan_at_zero_torso = r.pan_at_zero_torso;
+      spheres = r.spheres;
+      groups = r.groups;
+      template_opening = r.template_opening;
+      body = r.body;
+      body_torso_grid = r.body_torso_grid;
+      body_base_grid = r.body_base_grid;
+      return;
+    }
+  }
+  BuildArm();
+  BuildBody();
+  RobotPart r{params.robot.padding_m,
+              params.robot.gripper_opening_m,
+              params.torso_min_m,
+              params.torso_max_m,
+              fast_fk,
+              fast_spheres,
+              fast_body,
+              pan_at_zero_torso,
+              spheres,
+              groups,
+              template_opening,
+              body,
+              body_torso_grid,
+              body_base_grid};
+  std::lock_guard<std::mutex> lock(mutex);
+  if (cache.size() >= 8) cache.erase(cache.begin());
+  cache.push_back(std::move(r));
+}
+
 void CollisionChecker::Impl::BuildBody() {
   // RobotBodyBoxes at several torso values: each box must keep its rotation and have an affine
   // centre and size in the torso value (checked); then the body is placed per query without
@@ -1101,8 +1166,7 @@ CollisionChecker::CollisionChecker(const worldmodel::CollisionMap& map,
   const auto t0 = std::chrono::steady_clock::now();
   impl_ = std::make_unique<Impl>();
   impl_->params = params_;
-  impl_->BuildArm();
-  impl_->BuildBody();
+  impl_->BuildRobot();
   impl_->BuildWorld(map);
   auto& s = impl_->stats;
   s.cell_m = impl_->cell_m;

@@ -397,10 +397,12 @@ std::set<ContactKey> Keys(const std::vector<CollisionContact>& contacts) {
 }
 
 /// The brute-force contacts of a state (RightArmSpheres, RobotBodyBoxes, the map), with slack.
-std::set<ContactKey> BruteContacts(const BruteForce& brute, const RobotState& s,
-                                   const CollisionQuery& query, double slack) {
+std::set<ContactKey> BruteContacts(
+    const BruteForce& brute, const RobotState& s, const CollisionQuery& query, double slack,
+    double padding_m = worldmodel::RobotCollisionParams{}.padding_m) {
   worldmodel::RobotCollisionParams p;
   p.gripper_opening_m = s.gripper_opening_m;
+  p.padding_m = padding_m;
   std::set<ContactKey> out;
   CollisionExceptions arm = query.arm;
   if (s.held) arm.ignore_objects.insert(s.held->id);
@@ -724,6 +726,36 @@ TEST(CollisionCheckerStates, TorsoOutsideTheGridRangeStaysExact) {
   bad.torso_min_m = 0.3;
   bad.torso_max_m = 0.1;
   EXPECT_THROW(CollisionChecker(map, bad), std::invalid_argument);
+}
+
+// Checkers built one after the other with different robot padding (the arm and body models are
+// shared between checkers of the same parameters) each answer for their own padding.
+TEST(CollisionCheckerStates, EachCheckerHasTheRobotModelOfItsOwnParameters) {
+  CollisionMap map;
+  FillMap(map, 3);
+  const BruteForce brute(map);
+  CollisionCheckerParams thick;
+  thick.robot.padding_m = 0.04;
+  std::vector<std::pair<double, CollisionChecker>> checkers;
+  checkers.emplace_back(0.01, CollisionChecker(map));
+  checkers.emplace_back(0.04, CollisionChecker(map, thick));
+  checkers.emplace_back(0.01, CollisionChecker(map));
+  checkers.emplace_back(0.04, CollisionChecker(map, thick));
+  std::mt19937_64 rng(31);
+  int differ = 0;
+  for (int i = 0; i < 400; ++i) {
+    RobotState s;
+    s.torso_m = 0.2;
+    s.q = RandomJoints(rng);
+    const bool thin_hit = !BruteContacts(brute, s, {}, 0.0, 0.01).empty();
+    const bool thick_hit = !BruteContacts(brute, s, {}, 0.0, 0.04).empty();
+    differ += thin_hit != thick_hit;
+    for (const auto& [padding, checker] : checkers) {
+      ASSERT_EQ(checker.InCollision(s), padding == 0.04 ? thick_hit : thin_hit)
+          << "state " << i << ", padding " << padding;
+    }
+  }
+  EXPECT_GE(differ, 10) << "the paddings must matter for some states";
 }
 
 TEST(CollisionCheckerStates, MovableAndCopiesNothingByReference) {
