@@ -12,6 +12,15 @@
 namespace pickplace::planning::motion {
 namespace {
 
+// The shape grown by `pad` on every side.
+worldmodel::Shape Padded(const worldmodel::Shape& shape, double pad) {
+  if (const auto* b = std::get_if<worldmodel::OrientedBox>(&shape)) {
+    return worldmodel::OrientedBox(b->pose(), b->half_extents() + Eigen::Vector3d::Constant(pad));
+  }
+  const auto& c = std::get<worldmodel::Cylinder>(shape);
+  return worldmodel::Cylinder(c.pose(), c.radius() + pad, c.height() + 2 * pad);
+}
+
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
@@ -366,8 +375,20 @@ ArmMotion PickPlacePlanner::PlanPlaceTier(const RobotState& current,
         m.log.push_back(m.reason);
         continue;
       }
+      // The move keeps the held object padded (its pose in the hand is perception's), where
+      // the move's ends allow it: it starts just above where the object was lifted from.
+      RobotState moving = current;
+      if (params_.held_move_padding_m > 0) {
+        RobotState padded = current;
+        padded.held->shape_tool = Padded(current.held->shape_tool, params_.held_move_padding_m);
+        RobotState padded_end = padded;
+        padded_end.q = approach.path.front();
+        if (!checker_.InCollision(padded, move_q) && !checker_.InCollision(padded_end, move_q)) {
+          moving = padded;
+        }
+      }
       MoveResult move =
-          PlanMove(checker_, current, approach.path.front(), move_q, params_.move, deadline);
+          PlanMove(checker_, moving, approach.path.front(), move_q, params_.move, deadline);
       if (move.status != MotionStatus::kSolved) {
         m.status = move.status;
         m.reason = std::string("the move to the placement: ") + MotionStatusName(move.status);

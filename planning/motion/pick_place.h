@@ -36,6 +36,10 @@ struct PickPlaceParams {
   /// width less this much: an object perceived wider than it is closes the fingers farther, and
   /// farther forward (lower, when pitched), which setting it down again must allow. Metres.
   double closed_fingers_margin_m = 0.005;
+  /// The held object grown by this much on every side for the move of a place (the free-space
+  /// part; not its straight approach into the region), when the move's start and end states
+  /// allow: its pose in the hand is perception's, a few millimetres off. Metres; 0 turns it off.
+  double held_move_padding_m = 0.01;
   double placement_step_m = 0.02;
   /// Placements try the object as it stands, squared with the region, and squared then turned
   /// about the vertical by each of these.

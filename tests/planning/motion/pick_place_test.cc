@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "planning/motion/trajectory_validity.h"
+#include "worldmodel/overlap.h"
 #include "worldmodel/pose.h"
 #include "worldmodel/robot/pr2_model.h"
 #include "worldmodel/scene_yaml.h"
@@ -316,6 +317,90 @@ TEST(PickPlaceTest, PlaceTheBoxInAParkingSpace) {
     EXPECT_GT(worldmodel::SignedDistance(placed, sp.centre), sp.radius_m);
   }
   EXPECT_THROW(planner.PlanPlace(w.Start(), targets, "table"), std::invalid_argument);
+}
+
+// The move of a place keeps the held object padded (its pose in the hand is perception's): among
+// fixed blocks strewn between the lift and the placement, the move keeps the box almost a padding
+// away from every block. (With held_move_padding_m = 0, run alone, this test's move passed closer
+// to a block than that; OMPL's paths depend on what ran before in the process, so it is not
+// asserted.)
+TEST(PickPlaceTest, APlacesMoveKeepsAPaddingAroundTheHeldObject) {
+  const SwapWorld& w = Swap();
+  const worldmodel::ObjectModel& box = *w.world.FindObject("thing1");
+  const PickPlacePlanner base(w.world);
+  const ArmMotion pick = base.PlanPick(w.Start(), "thing1");
+  ASSERT_EQ(pick.status, MotionStatus::kSolved) << pick.reason;
+  RobotState holding = w.Start();
+  holding.q = pick.segments.back().path.back();
+  holding.held = PickPlacePlanner::Held(box, *pick.grasp);
+  holding.gripper_opening_m = pick.grasp->width_m;
+  const auto targets = base.SuggestPlacements(box, w.Region("park_a"));
+  const ArmMotion first = base.PlanPlace(holding, targets, "table");
+  ASSERT_EQ(first.status, MotionStatus::kSolved) << first.reason;
+  const double pad = base.params().held_move_padding_m;
+  ASSERT_GT(pad, 0.0);
+  RobotState grown = holding;
+  const auto& b = std::get<worldmodel::OrientedBox>(holding.held->shape_tool);
+  grown.held->shape_tool =
+      worldmodel::OrientedBox(b.pose(), b.half_extents() + Eigen::Vector3d::Constant(0.9 * pad));
+  // 2 cm blocks every 7 cm over the held box's way, except where they would touch the grown box
+  // at the move's ends.
+  const auto box_at = [&](const worldmodel::ArmJoints& q) {
+    return worldmodel::TransformShape(grown.held->shape_tool,
+                                      worldmodel::RightArmToolPose(holding.torso_m, q));
+  };
+  const worldmodel::Shape at_start = box_at(first.segments[0].path.front());
+  const worldmodel::Shape at_end = box_at(first.segments[0].path.back());
+  // ... nor the arm there, nor the arm and box along the approach and the retreat.
+  std::vector<worldmodel::RobotSphere> arm_at_ends;
+  std::vector<worldmodel::Shape> boxes_kept_clear = {at_start, at_end};
+  std::vector<worldmodel::ArmJoints> kept_clear = {first.segments[0].path.front()};
+  for (std::size_t i = 1; i < first.segments.size(); ++i) {
+    for (const auto& q : first.segments[i].path) {
+      kept_clear.push_back(q);
+      if (first.segments[i].holding) boxes_kept_clear.push_back(box_at(q));
+    }
+  }
+  for (const auto& q : kept_clear) {
+    for (const auto& sp : worldmodel::RightArmSpheres(holding.torso_m, q))
+      arm_at_ends.push_back(sp);
+  }
+  const Eigen::Vector3d a = worldmodel::BoundingBox(at_start).center();
+  const Eigen::Vector3d c = worldmodel::BoundingBox(at_end).center();
+  const Eigen::Vector3d lo = a.cwiseMin(c) - Eigen::Vector3d::Constant(0.15);
+  const Eigen::Vector3d hi = a.cwiseMax(c) + Eigen::Vector3d::Constant(0.15);
+  worldmodel::WorldModel world = worldmodel::WorldModelFromScene(w.scene);
+  auto known = world.collision_map.known_objects();
+  const std::size_t fixed = known.size();
+  for (double x = lo.x(); x <= hi.x(); x += 0.12) {
+    for (double y = lo.y(); y <= hi.y(); y += 0.12) {
+      for (double z = lo.z(); z <= hi.z(); z += 0.12) {
+        Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+        X.translation() = Eigen::Vector3d(x, y, z);
+        const worldmodel::OrientedBox block(X, Eigen::Vector3d::Constant(0.01));
+        if (std::any_of(boxes_kept_clear.begin(), boxes_kept_clear.end(), [&](const auto& s) {
+              return worldmodel::Overlaps(worldmodel::Shape(block), s, 0.03);
+            })) {
+          continue;
+        }
+        if (std::any_of(arm_at_ends.begin(), arm_at_ends.end(), [&](const auto& sp) {
+              return block.SignedDistance(sp.centre) < sp.radius_m + 0.03;
+            })) {
+          continue;
+        }
+        known.push_back(
+            {"block" + std::to_string(known.size()), worldmodel::KnownKind::kObject, block, false});
+      }
+    }
+  }
+  ASSERT_GT(known.size(), fixed + 20);
+  world.collision_map.SetKnownObjects(known);
+  CollisionQuery move_q;
+  move_q.arm.ignore_objects = {"thing1"};
+  const PickPlacePlanner planner(world);
+  const ArmMotion m = planner.PlanPlace(holding, targets, "table");
+  ASSERT_EQ(m.status, MotionStatus::kSolved) << m.reason;
+  EXPECT_TRUE(PathIsValid(planner.checker(), grown, m.segments[0].path, move_q, 0.005));
 }
 
 TEST(TrajectoryValidityTest, SweptVolumeNamesTheBlockerAndCaches) {
