@@ -17,6 +17,10 @@ void RobotExecutor::MakeWorld(worldmodel::WorldModel model, pp::Knowledge knowle
   pp::RobotKnowledge robot{runner_.arm(), runner_.head_pan(), runner_.head_tilt(),
                            runner_.X_base_picked_from()};
   // The old world goes first: its planner holds a reference to its model.
+  if (world_) {
+    swept_computed_ += world_->swept_overlaps_computed();
+    swept_cached_ += world_->swept_overlaps_cached();
+  }
   world_.reset();
   world_ = std::make_unique<pp::PickPlaceWorld>(std::move(model), regions_, std::move(robot),
                                                 std::move(knowledge), revision_, motion_params_);
@@ -33,6 +37,14 @@ const pp::PickPlaceWorld& RobotExecutor::world() const {
 }
 
 const planning::hpn::World& RobotExecutor::CurrentWorld() const { return world(); }
+
+std::size_t RobotExecutor::swept_overlaps_computed() const {
+  return swept_computed_ + (world_ ? world_->swept_overlaps_computed() : 0);
+}
+
+std::size_t RobotExecutor::swept_overlaps_cached() const {
+  return swept_cached_ + (world_ ? world_->swept_overlaps_cached() : 0);
+}
 
 planning::hpn::ExecutionResult RobotExecutor::Execute(const planning::hpn::Primitive& primitive) {
   const pp::Knowledge before = world().knowledge();

@@ -53,6 +53,10 @@ class RobotExecutor : public planning::hpn::Executor {
   /// The safety gate (PrimitiveRunner::Execute) on or off; on by default.
   void SetSafetyGate(bool on) { gate_ = on; }
 
+  /// Swept-volume overlap checks over every world revision so far: computed, from the cache.
+  std::size_t swept_overlaps_computed() const;
+  std::size_t swept_overlaps_cached() const;
+
   PrimitiveRunner& runner() { return runner_; }
   const PrimitiveRunner& runner() const { return runner_; }
 
@@ -64,6 +68,7 @@ class RobotExecutor : public planning::hpn::Executor {
   planning::motion::PickPlaceParams motion_params_;
   std::unique_ptr<planning::pickplace::PickPlaceWorld> world_;
   std::uint64_t revision_ = 0;
+  std::size_t swept_computed_ = 0, swept_cached_ = 0;  ///< of the revisions before world_
   ExecutedCallback executed_;
   bool gate_ = true;
 };

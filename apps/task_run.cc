@@ -722,6 +722,8 @@ TaskOutcome RunTask(const TaskConfig& cfg) {
   j.Value("motions_failed", domain_stats.motions_failed);
   j.Value("picks_unfit_for_place", domain_stats.picks_unfit_for_place);
   j.Value("planners_built", domain_stats.planners_built);
+  j.Value("swept_overlaps_computed", executor.swept_overlaps_computed());
+  j.Value("swept_overlaps_cached", executor.swept_overlaps_cached());
   j.Value("motion_cpu_s", domain_stats.motion_cpu_s);
   j.Value("planner_build_cpu_s", domain_stats.planner_build_cpu_s);
   j.Value("parking_cpu_s", domain_stats.parking_cpu_s);

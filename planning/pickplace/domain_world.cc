@@ -72,6 +72,14 @@ motion::TrajectoryValidity& PickPlaceWorld::validity() const {
   return *validity_;
 }
 
+std::size_t PickPlaceWorld::swept_overlaps_computed() const {
+  return validity_ ? validity_->cache_misses() : 0;
+}
+
+std::size_t PickPlaceWorld::swept_overlaps_cached() const {
+  return validity_ ? validity_->cache_hits() : 0;
+}
+
 const std::any* PickPlaceWorld::FindSuggestion(const std::string& key) const {
   const auto it = suggestions_.find(key);
   return it == suggestions_.end() ? nullptr : &it->second;

@@ -91,6 +91,10 @@ class PickPlaceWorld : public hpn::World {
   /// The swept-volume cache for this revision (built on first call).
   motion::TrajectoryValidity& validity() const;
 
+  /// Swept-volume overlap checks of this revision: computed, and answered from the cache.
+  std::size_t swept_overlaps_computed() const;
+  std::size_t swept_overlaps_cached() const;
+
   /// True once planner() has been built for this revision.
   bool planner_built() const { return planner_ != nullptr; }
 

@@ -117,17 +117,20 @@ TEST_F(RunCommandTest, SwapBoxFirstExecutesToTheGoalInTheTrueWorld) {
   EXPECT_GE(first_can_pick, 0);
   EXPECT_LT(first_can_pick, LastIndex(primitives, "Place", "thing1", "loc_back"));
   EXPECT_NE(r.out.find("executing"), std::string::npos);  // progress on the terminal
+  // The counts the closing note quotes: suggestor calls and overlap checks, made and cached.
+  const YAML::Node st = report["statistics"];
+  EXPECT_GT(st["suggestor_calls"].as<int>(), 0);
+  EXPECT_GT(st["suggestor_cache_hits"].as<int>(), 0);
+  EXPECT_GT(st["holds_cache_hits"].as<int>(), 0);
+  EXPECT_GT(st["swept_overlaps_computed"].as<int>(), 0);
+  EXPECT_GT(st["swept_overlaps_cached"].as<int>(), 0);
+  EXPECT_GT(st["planners_built"].as<int>(), 0);
 }
 
-// Disabled: on perceived worlds soup first reaches the goal with seed 5 only of 1-5 (a parked
-// object's stray stereo points and a re-perceived parking spot defeat the later steps; see
-// planning/README.md); run with --gtest_also_run_disabled_tests. On the ground truth it succeeds
-// (tests/planning/pickplace/swap_test.cc).
-// Soup first (seed 4; seed 5 also succeeds, 1-3 do not yet: see docs/ROADMAP.md): box out, can
-// to the front; the box's place motion into loc_back then passes through the can (the discovery,
-// a Clear of that motion in the plan tree), so the box is put down again, the can taken out, the
-// box goes to the back and the can to the front once more. Skipped under AddressSanitizer, as
-// above.
+// Soup first (seed 4; seeds 1-5 all reach the goal, docs/ROADMAP.md): box out, can to the front;
+// the box's place motion into loc_back then passes through the can (the discovery, a Clear of
+// that motion in the plan tree), so the box is put down again, the can taken out, the box goes to
+// the back and the can to the front once more. Skipped under AddressSanitizer, as above.
 TEST_F(RunCommandTest, SwapSoupFirstDiscoversTheCanInTheWayAndStillSucceeds) {
 #if defined(__SANITIZE_ADDRESS__)
   GTEST_SKIP() << "timing-dependent under AddressSanitizer";
