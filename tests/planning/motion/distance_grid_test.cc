@@ -46,6 +46,22 @@ TEST(CellIndex, MatchesFloorConventionOfTheMap) {
   EXPECT_DOUBLE_EQ(PointCellDistance({0.005, 0.005, 0.005}, {0, 0, 0}, 0.01), 0.0);
 }
 
+// Brute force in quarter cells squared: the nearest occupied cube's sum over the axes of
+// (2|delta| - 1)^2 where delta != 0; -1 when nothing is occupied.
+long BruteQuarterCellsSquared(const Eigen::Vector3i& c,
+                              const std::vector<Eigen::Vector3i>& occupied) {
+  long best = -1;
+  for (const auto& o : occupied) {
+    long s = 0;
+    for (int a = 0; a < 3; ++a) {
+      const int delta = std::abs(c[a] - o[a]);
+      if (delta) s += (2L * delta - 1) * (2L * delta - 1);
+    }
+    if (best < 0 || s < best) best = s;
+  }
+  return best;
+}
+
 // Random occupancy in a small box, against brute force over all occupied cubes.
 TEST(CubeDistanceTransform, EqualsBruteForceDistanceToCubes) {
   for (const int seed : {1, 2, 3}) {
@@ -66,16 +82,7 @@ TEST(CubeDistanceTransform, EqualsBruteForceDistanceToCubes) {
       for (int j = 0; j < box.size.y(); ++j) {
         for (int i = 0; i < box.size.x(); ++i) {
           const Eigen::Vector3i c = box.lo + Eigen::Vector3i(i, j, k);
-          // Brute force in quarter cells squared: per axis (2|delta| - 1)^2 when delta != 0.
-          long best = -1;
-          for (const auto& o : occupied) {
-            long s = 0;
-            for (int a = 0; a < 3; ++a) {
-              const int delta = std::abs(c[a] - o[a]);
-              if (delta) s += (2L * delta - 1) * (2L * delta - 1);
-            }
-            if (best < 0 || s < best) best = s;
-          }
+          const long best = BruteQuarterCellsSquared(c, occupied);
           const std::uint16_t got = d[box.Linear(c)];
           if (best <= 4L * cap * cap) {
             ASSERT_EQ(got, best) << "seed " << seed << " cell " << c.transpose();
@@ -114,17 +121,9 @@ TEST(CubeDistanceTransform, ASubBoxIsExactWhereverTheSetCellsLie) {
       if (bits.Set(box.lo + c)) occupied.push_back(box.lo + c);
     }
     const int cap = 6;
-    // Brute force in quarter cells squared, as above; far beyond the cap.
+    // Far beyond the cap.
     const auto expected = [&](const Eigen::Vector3i& c) {
-      long best = -1;
-      for (const auto& o : occupied) {
-        long s = 0;
-        for (int a = 0; a < 3; ++a) {
-          const int delta = std::abs(c[a] - o[a]);
-          if (delta) s += (2L * delta - 1) * (2L * delta - 1);
-        }
-        if (best < 0 || s < best) best = s;
-      }
+      const long best = BruteQuarterCellsSquared(c, occupied);
       return best >= 0 && best <= 4L * cap * cap ? static_cast<std::uint16_t>(best)
                                                  : kFarQuarterCells;
     };
