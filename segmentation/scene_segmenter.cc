@@ -207,12 +207,25 @@ SceneSegmentation SegmentScene(const worldmodel::PointCloud& stereo,
       if (found->is_table[i]) samples.valid[i] = 0;
     }
   }
-  std::size_t largest = 0;
-  for (const auto& c : candidates) largest = std::max(largest, c.second);
+  // The largest plane, unless one with at least min_table_share of its points lies lower by
+  // more than the tallest object: the table under a shelf (a compartment holds the objects). A
+  // plane just below the largest one is not that (a patch 2.3 cm below the table top, a tenth of
+  // its size, had been taken for the table after a pick, and every set-down then collided).
   const Table* table = nullptr;
+  std::size_t largest = 0;
+  for (const auto& c : candidates) {
+    if (c.second > largest) {
+      largest = c.second;
+      table = &c.first;
+    }
+  }
+  const double largest_height = table ? table->height_m : 0.0;
   for (const auto& c : candidates) {
     if (c.second < params.min_table_share * largest) continue;
-    if (!table || c.first.height_m < table->height_m) table = &c.first;
+    if (c.first.height_m < largest_height - params.max_object_top_m &&
+        c.first.height_m < table->height_m) {
+      table = &c.first;
+    }
   }
   if (!table) {
     out.status = SegmentationStatus::kNoTable;

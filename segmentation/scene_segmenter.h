@@ -20,8 +20,9 @@ struct SceneSegmenterParams {
   double max_table_height_m = 1.3;
   /// Horizontal planes examined: the floor, the table, a shelf, the cabinet top.
   int max_planes = 4;
-  /// Among the planes in the height band the table is the lowest with at least this share of the
-  /// largest one's points: a shelf stands above the table it is on, however large it looks.
+  /// Among the planes in the height band the table is the largest, or the lowest with at least
+  /// this share of the largest one's points that lies more than max_object_top_m below it: a
+  /// shelf stands above the table it is on, however large it looks.
   double min_table_share = 0.1;
   /// Laser points within this distance of the table plane extend the table's extent.
   double table_band_m = 0.015;

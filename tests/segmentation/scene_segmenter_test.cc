@@ -1,5 +1,7 @@
 #include "segmentation/scene_segmenter.h"
 
+#include <limits>
+
 #include <gtest/gtest.h>
 
 #include "drivers/sim/simulated_pr2.h"
@@ -87,6 +89,43 @@ TEST(SceneSegmenterTest, AnObjectHangingOverTheTableEdgeIsFittedWhereItStands) {
   };
   EXPECT_NEAR(box_x(SceneSegmenterParams{}.object_overhang_m), 0.625, 0.006);
   EXPECT_GT(box_x(0.0), 0.625 + 0.008) << "cut at the edge, the box is fitted too far back";
+}
+
+// Seen from 1.5 m above, looking straight down: a table top at z 0.70 (60 x 60 cm) and beside it,
+// 5 cm away, a patch 2.3 cm lower (15 x 60 cm). The patch is not the table (after a pick in trial
+// run 52 of seed 1 such a patch, a tenth of the table's size, was taken for it and every set-down
+// then collided); a plane lower by more than the tallest object would be (the table under a
+// shelf), as with the patch 20 cm lower.
+TEST(SceneSegmenterTest, APatchJustBelowTheTableTopIsNotTheTable) {
+  const auto view = [](double patch_z) {
+    worldmodel::PointCloud c;
+    c.width = 80;
+    c.height = 60;
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.translation() = Eigen::Vector3d(0.9, 0.0, 1.5);
+    X.linear() << 1, 0, 0, 0, -1, 0, 0, 0, -1;  // optical z down, x along base x
+    c.X_base_sensor = X;
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (int v = 0; v < 60; ++v) {
+      for (int u = 0; u < 80; ++u) {
+        const double z = u < 60 ? 0.70 : u >= 65 ? patch_z : -1.0;
+        if (z < 0) {
+          c.points.emplace_back(nan, nan, nan);
+          continue;
+        }
+        const Eigen::Vector3d p_base(0.6 + 0.01 * u, -0.3 + 0.01 * v, z);
+        c.points.push_back((X.inverse() * p_base).cast<float>());
+      }
+    }
+    return SegmentScene(c, nullptr);
+  };
+  const SceneSegmentation near = view(0.677);
+  ASSERT_TRUE(near.table.has_value()) << (near.notes.empty() ? "" : near.notes[0]);
+  ASSERT_EQ(near.planes.size(), 2u) << "the table and the patch";
+  EXPECT_NEAR(near.table->height_m, 0.70, 1e-3);
+  const SceneSegmentation shelf_above = view(0.50);
+  ASSERT_TRUE(shelf_above.table.has_value());
+  EXPECT_NEAR(shelf_above.table->height_m, 0.50, 1e-3);
 }
 
 TEST(SceneSegmenterTest, NoPointsAndNoTableAreStatusesWithNotes) {
