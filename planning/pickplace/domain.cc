@@ -14,7 +14,6 @@
 #include "planning/motion/straight_line.h"
 #include "worldmodel/overlap.h"
 #include "worldmodel/robot/pr2_arm.h"
-#include "worldmodel/robot/pr2_model.h"
 #include "worldmodel/shape.h"
 
 namespace pickplace::planning::pickplace {
@@ -268,16 +267,13 @@ MotionStart StartOfMotion(const PickPlaceWorld& world, const motion::PickPlacePl
   }
   if (fixed_contact) return out;
   // Blocked (by the shelf above, or the arm's reach): a small joint-space step away, the smallest
-  // that frees the arm, each joint in turn.
+  // that frees the arm, each joint in turn (PathIsValid keeps it within the joint limits).
   const double resolution = world.motion_params().move.check_resolution_m;
   for (double step : {0.05, 0.1, 0.2, 0.3}) {
     for (int joint : {1, 3, 5, 0, 2, 4, 6}) {
       for (double sign : {-1.0, 1.0}) {
         motion::RobotState s = out.state;
         s.q[joint] += sign * step;
-        if (!worldmodel::WithinLimits(worldmodel::Pr2RightArmJoints()[joint], s.q[joint])) {
-          continue;
-        }
         if (planner.checker().InCollision(s, normal)) continue;
         if (!motion::PathIsValid(planner.checker(), out.state, {out.state.q, s.q}, leaving,
                                  resolution)) {
