@@ -9,6 +9,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "segmentation/geometry_2d.h"
 #include "worldmodel/overlap.h"
 #include "worldmodel/robot/pr2_model.h"
 
@@ -226,6 +227,40 @@ SceneSegmentation SegmentScene(const worldmodel::PointCloud& stereo,
         c.first.height_m < table->height_m) {
       table = &c.first;
     }
+  }
+  // The table seen in pieces (a cabinet wall hides the part between them, or the view ends
+  // there) is one table: the candidates level with it join its hull. Without this an object on
+  // the smaller piece (the table right of the cabinet, a quarter of the view) lies outside the
+  // table's hull and is not an object at all.
+  std::optional<Table> joined;
+  if (table) {
+    joined = *table;
+    std::vector<Eigen::Vector2d> xy;
+    std::vector<const Eigen::Vector3d*> corners;
+    for (const auto& c : candidates) {
+      if (&c.first != table &&
+          std::abs(c.first.height_m - table->height_m) > params.level_plane_join_m) {
+        continue;
+      }
+      for (const auto& p : c.first.hull) {
+        xy.emplace_back(p.x(), p.y());
+        corners.push_back(&p);
+      }
+    }
+    if (corners.size() > table->hull.size()) {
+      const std::vector<Eigen::Vector2d> hull = ConvexHull2d(xy);
+      joined->hull.clear();
+      for (const auto& h : hull) {
+        for (std::size_t i = 0; i < xy.size(); ++i) {
+          if (xy[i] == h) {
+            joined->hull.push_back(*corners[i]);
+            break;
+          }
+        }
+      }
+      joined->area_m2 = PolygonArea(hull);
+    }
+    table = &*joined;
   }
   if (!table) {
     out.status = SegmentationStatus::kNoTable;

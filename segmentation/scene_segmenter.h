@@ -24,6 +24,9 @@ struct SceneSegmenterParams {
   /// this share of the largest one's points that lies more than max_object_top_m below it: a
   /// shelf stands above the table it is on, however large it looks.
   double min_table_share = 0.1;
+  /// Planes in the band within this height of the table's are more of it (seen apart, a cabinet
+  /// wall between them): their hulls join the table's. Metres.
+  double level_plane_join_m = 0.008;
   /// Laser points within this distance of the table plane extend the table's extent.
   double table_band_m = 0.015;
   double table_thickness_m = 0.03;

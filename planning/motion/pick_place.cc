@@ -326,23 +326,56 @@ ArmMotion PickPlacePlanner::PlanPlaceTier(const RobotState& current,
       m.reason = "the deadline passed while trying placements";
       return m;
     }
-    const Eigen::Isometry3d X_base_tool = X_target * X_tool_object.inverse();
-    const auto solutions = FreeSolutions(current, X_base_tool, place_q);
-    if (solutions.empty()) {
+    // Released from `lift` above where it comes to rest, when only the fingers touch the
+    // support there.
+    double lift = 0.0;
+    Eigen::Isometry3d X_base_tool = X_target * X_tool_object.inverse();
+    auto solutions = FreeSolutions(current, X_base_tool, place_q);
+    bool unreachable = false;
+    std::string touches;
+    while (solutions.empty()) {
       const auto reachable = ik_.Solve(current.torso_m, X_base_tool);
       if (reachable.empty()) {
-        m.log.push_back("placement " + std::to_string(tried) + ": no IK");
-        continue;
+        unreachable = lift == 0.0;
+        break;
       }
       RobotState at = current;
       at.q = reachable.front();
-      const std::string touches = DescribeContacts(checker_.Contacts(at, place_q));
+      const std::vector<CollisionContact> contacts = checker_.Contacts(at, place_q);
+      if (lift == 0.0) touches = DescribeContacts(contacts);
+      const bool fingers_on_support =
+          !contacts.empty() &&
+          std::all_of(contacts.begin(), contacts.end(), [&](const CollisionContact& c) {
+            return c.part == CollisionContact::Part::kArm && !c.self &&
+                   c.hit.layer == worldmodel::CollisionLayer::kKnownObjects &&
+                   c.hit.object_id == support_id;
+          });
+      if (!fingers_on_support || params_.release_step_m <= 0 ||
+          lift + params_.release_step_m > params_.max_release_height_m + 1e-9) {
+        break;
+      }
+      lift += params_.release_step_m;
+      Eigen::Isometry3d X_release = X_target;
+      X_release.translation().z() += lift;
+      X_base_tool = X_release * X_tool_object.inverse();
+      solutions = FreeSolutions(current, X_base_tool, place_q);
+    }
+    if (solutions.empty()) {
+      if (unreachable) {
+        m.log.push_back("placement " + std::to_string(tried) + ": no IK");
+        continue;
+      }
       m.log.push_back("placement " + std::to_string(tried) + ": collides with " + touches);
       if (m.status != MotionStatus::kGoalInCollision) {
         m.status = MotionStatus::kGoalInCollision;
         m.reason = "every reachable placement collides (the first touches: " + touches + ")";
       }
       continue;
+    }
+    if (lift > 0.0) {
+      m.log.push_back("placement " + std::to_string(tried) + ": released " +
+                      std::to_string(static_cast<int>(std::lround(1000 * lift))) +
+                      " mm above the support (the fingers reach below the object)");
     }
     for (const auto& q_place : solutions) {
       RobotState at = current;
@@ -369,7 +402,8 @@ ArmMotion PickPlacePlanner::PlanPlaceTier(const RobotState& current,
       // The retreat must leave the gripper clear of the object where it now stands, or the next
       // motion would start in collision with it once perception sees it there.
       if (TouchesPlacedObject(current.torso_m, retreat.path.back(),
-                              worldmodel::TransformShape(current.held->shape_tool, X_base_tool))) {
+                              worldmodel::TransformShape(current.held->shape_tool,
+                                                         X_target * X_tool_object.inverse()))) {
         m.status = MotionStatus::kTooShort;
         m.reason = "the retreat after the placement ends touching the placed object";
         m.log.push_back(m.reason);

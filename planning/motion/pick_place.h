@@ -40,6 +40,11 @@ struct PickPlaceParams {
   /// part; not its straight approach into the region), when the move's start and end states
   /// allow: its pose in the hand is perception's, a few millimetres off. Metres; 0 turns it off.
   double held_move_padding_m = 0.01;
+  /// Setting down, when only the fingers touch the support (closed on an object narrower than
+  /// perceived, pitched fingers reach below its bottom), the object is released this much higher
+  /// at most, in steps of release_step_m, and drops onto the support. Metres; 0 turns it off.
+  double max_release_height_m = 0.015;
+  double release_step_m = 0.005;
   double placement_step_m = 0.02;
   /// Placements try the object as it stands, squared with the region, and squared then turned
   /// about the vertical by each of these.

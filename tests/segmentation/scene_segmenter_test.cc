@@ -128,6 +128,44 @@ TEST(SceneSegmenterTest, APatchJustBelowTheTableTopIsNotTheTable) {
   EXPECT_NEAR(shelf_above.table->height_m, 0.50, 1e-3);
 }
 
+// The box set down right of the cabinet (y -0.54), the head turned so that the camera sees the
+// table inside the cabinet and, apart from it, a strip right of the cabinet's wall, a seventh of
+// it: the strip is more of the table, and the box on it is an object (in trial run 91 of seed 1
+// it was not, and the box was lost). Without the join the strip's box is outside the table.
+TEST(SceneSegmenterTest, AnObjectOnAPieceOfTheTableSeenApartIsFound) {
+  worldmodel::Scene scene =
+      worldmodel::LoadScene(std::string(PICKPLACE_DATASETS_DIR) + "/scenes/swap.yaml");
+  for (auto& o : scene.objects) {
+    if (o.id != "thing1") continue;
+    Eigen::Isometry3d X = worldmodel::PoseOf(o.shape);
+    X.translation().x() = 0.719;
+    X.translation().y() = -0.540;
+    o.shape = worldmodel::WithPose(o.shape, X);
+  }
+  scene.robot.head_pan = -0.35;
+  drivers::sim::SimulatedPr2 robot(scene, drivers::sim::SensorSimParams{}, 1);
+  const auto frame = robot.Sense();
+  const auto box_on_the_strip = [&](double join) {
+    SceneSegmenterParams params;
+    params.level_plane_join_m = join;
+    const SceneSegmentation s = SegmentScene(frame.stereo, &*frame.laser, params);
+    EXPECT_TRUE(s.table.has_value());
+    if (s.table) EXPECT_NEAR(s.table->height_m, 0.699, 0.005);
+    int level = 0;
+    for (const auto& p : s.planes) level += std::abs(p.height_m - 0.699) < 0.005;
+    EXPECT_EQ(level, 2) << "the table is seen in two pieces";
+    for (const auto& o : s.objects) {
+      if (!o.cylinder && std::abs(o.box.center().y() + 0.540) < 0.01 &&
+          std::abs(o.box.center().x() - 0.719) < 0.01) {
+        return true;
+      }
+    }
+    return false;
+  };
+  EXPECT_TRUE(box_on_the_strip(SceneSegmenterParams{}.level_plane_join_m));
+  EXPECT_FALSE(box_on_the_strip(-1.0)) << "without the join the strip is not the table";
+}
+
 TEST(SceneSegmenterTest, NoPointsAndNoTableAreStatusesWithNotes) {
   worldmodel::PointCloud empty;
   const SceneSegmentation s = SegmentScene(empty, nullptr);

@@ -319,6 +319,60 @@ TEST(PickPlaceTest, PlaceTheBoxInAParkingSpace) {
   EXPECT_THROW(planner.PlanPlace(w.Start(), targets, "table"), std::invalid_argument);
 }
 
+// Closed on an object narrower than perceived, pitched fingers reach below its bottom: setting it
+// down on the table they would touch the table. The box here is held as if its bottom were 2.5 cm
+// below the grasp (it is 3.75 cm): set down with no release height, every placement collides with
+// the table; by default the box is released a few millimetres above the table and drops (trial
+// run 49 of seed 1 had no plan for this reason after its second pick).
+TEST(PickPlaceTest, FingersReachingBelowTheHeldObjectReleaseItJustAboveTheTable) {
+  const SwapWorld& w = Swap();
+  const PickPlacePlanner planner(w.world);
+  const ArmMotion pick = planner.PlanPick(w.Start(), "thing1");
+  ASSERT_EQ(pick.status, MotionStatus::kSolved) << pick.reason;
+  worldmodel::ObjectModel low = *w.world.FindObject("thing1");
+  const double top = low.box.center().z() + low.box.half_extents().z();
+  const double bottom = pick.grasp->X_base_tool.translation().z() - 0.025;
+  Eigen::Isometry3d X = low.box.pose();
+  X.translation().z() = 0.5 * (top + bottom);
+  Eigen::Vector3d half = low.box.half_extents();
+  half.z() = 0.5 * (top - bottom);
+  low.box = worldmodel::OrientedBox(X, half);
+  RobotState holding = w.Start();
+  holding.q = pick.segments.back().path.back();
+  holding.held = PickPlacePlanner::Held(low, *pick.grasp);
+  holding.gripper_opening_m = pick.grasp->width_m;
+  const auto targets = planner.SuggestPlacements(low, w.Region("park_a"));
+  ASSERT_FALSE(targets.empty());
+
+  PickPlaceParams no_release;
+  no_release.max_release_height_m = 0.0;
+  const PickPlacePlanner strict(w.world, no_release);
+  const ArmMotion refused = strict.PlanPlace(holding, targets, "table");
+  EXPECT_EQ(refused.status, MotionStatus::kGoalInCollision) << refused.reason;
+  EXPECT_NE(refused.reason.find("table"), std::string::npos) << refused.reason;
+
+  const ArmMotion place = planner.PlanPlace(holding, targets, "table");
+  ASSERT_EQ(place.status, MotionStatus::kSolved) << place.reason;
+  const Eigen::Isometry3d X_tool =
+      worldmodel::RightArmToolPose(holding.torso_m, place.segments[1].path.back());
+  const Eigen::Isometry3d released = X_tool * worldmodel::PoseOf(holding.held->shape_tool);
+  const Eigen::Isometry3d& rests = place.X_base_object_placed;
+  EXPECT_NEAR(rests.translation().z() - half.z(), w.world.table->height_m, 1e-6)
+      << "it comes to rest on the table";
+  const double drop = released.translation().z() - rests.translation().z();
+  EXPECT_GT(drop, 0.001);
+  EXPECT_LE(drop, planner.params().max_release_height_m + 1e-9);
+  EXPECT_NEAR((released.translation() - rests.translation()).head<2>().norm(), 0.0, 1e-6);
+  // Released there, the fingers are clear of the table.
+  RobotState at = holding;
+  at.q = place.segments[1].path.back();
+  CollisionQuery q;
+  q.arm.ignore_objects = {"thing1"};
+  q.held.support_surface = "table";
+  q.held.ignore_stereo_points = true;
+  EXPECT_FALSE(planner.checker().InCollision(at, q));
+}
+
 // The move of a place keeps the held object padded (its pose in the hand is perception's): among
 // fixed blocks strewn between the lift and the placement, the move keeps the box almost a padding
 // away from every block. (With held_move_padding_m = 0, run alone, this test's move passed closer
