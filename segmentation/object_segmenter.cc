@@ -453,7 +453,11 @@ ObjectSamples SegmentObjectsInSamples(const SurfaceSamples& s, const TableSample
       const double c = std::abs(s.normal[i].cast<double>().dot(plane.normal));
       if (c > cos_band && c < cos_flat) continue;
     }
-    if (!InConvexPolygon(table.hull_uv, table.Project(p), params.hull_margin_m)) continue;
+    // Beyond the table's edge only what rises above the band: the steep face of the table's own
+    // edge lies in the band there (taken for an object's side, it joined a box standing at the
+    // front edge to 17 cm of the edge).
+    const double margin = h <= tolerance ? 0.0 : params.hull_margin_m;
+    if (!InConvexPolygon(table.hull_uv, table.Project(p), margin)) continue;
     candidate[i] = 1;
   }
 

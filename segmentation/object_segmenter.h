@@ -12,7 +12,8 @@ namespace pickplace::segmentation {
 struct ObjectSegmenterParams {
   /// Object samples lie above the table's inlier band, at most max_height_m above the table and
   /// inside the table's hull grown by hull_margin_m (the polygonal prism of the ROS tabletop
-  /// pipeline).
+  /// pipeline); the steep samples in the band (below) only inside the hull itself, since beyond
+  /// it they are the table's own edge face.
   double max_height_m = 0.5;
   double hull_margin_m = 0.0;
   /// Samples inside the inlier band whose normal is tilted more than this from up (radians) are

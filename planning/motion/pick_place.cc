@@ -7,6 +7,7 @@
 
 #include "worldmodel/overlap.h"
 #include "worldmodel/pose.h"
+#include "worldmodel/robot/pr2_arm.h"
 #include "worldmodel/shape.h"
 
 namespace pickplace::planning::motion {
@@ -513,7 +514,8 @@ std::vector<std::string> PickPlacePlanner::CollidingMovables(const ArmMotion& mo
 }
 
 std::vector<Eigen::Isometry3d> PickPlacePlanner::SuggestPlacements(
-    const worldmodel::ObjectModel& object, const worldmodel::Region& region) const {
+    const worldmodel::ObjectModel& object, const worldmodel::Region& region,
+    const std::optional<Eigen::Isometry3d>& X_tool_object) const {
   // Set down upright, even when it is tilted in the hand now; the box shares the object's frame.
   const Eigen::Isometry3d X_base_object = UprightObjectPose(object);
   const worldmodel::OrientedBox upright(X_base_object, object.box.half_extents());
@@ -540,17 +542,32 @@ std::vector<Eigen::Isometry3d> PickPlacePlanner::SuggestPlacements(
   // region's (a parking space made for the object turned, or a region at an angle) by the
   // smallest such turn, then that turn and params_.placement_turns_rad more (a grasp taken at an
   // angle can still go in straight).
-  std::vector<double> turns = {0.0};
-  {
-    const double d = worldmodel::YawOf(r.pose()) - worldmodel::YawOf(upright.pose());
+  // Held with the gripper pointing far from the way the shoulder reaches the region, the same
+  // from the object turned so that it points that way.
+  std::vector<double> turns;
+  const auto add_turns = [&](double from) {
+    const double d = worldmodel::YawOf(r.pose()) - worldmodel::YawOf(upright.pose()) - from;
     const double quarter = object.cylinder ? 2 * M_PI : M_PI / 2;
-    const double square = std::remainder(d, quarter);
-    std::vector<double> wanted = {square};
+    const double square = from + std::remainder(d, quarter);
+    std::vector<double> wanted = {from, square};
     for (const double extra : params_.placement_turns_rad) wanted.push_back(square + extra);
     for (const double t : wanted) {
       bool seen = false;
       for (const double u : turns) seen = seen || std::abs(u - t) < 0.02;
       if (!seen) turns.push_back(t);
+    }
+  };
+  add_turns(0.0);
+  if (X_tool_object) {
+    const Eigen::Vector3d pointing =
+        (X_base_object.linear() * X_tool_object->linear().transpose()).col(0);
+    if (pointing.head<2>().norm() > 0.5) {
+      const Eigen::Vector3d c = r.center();
+      const double reach =
+          std::remainder(std::atan2(c.y() - worldmodel::kRightShoulderY, c.x() + 0.05) -
+                             std::atan2(pointing.y(), pointing.x()),
+                         2 * M_PI);
+      if (std::abs(reach) > params_.reach_turn_min_rad) add_turns(reach);
     }
   }
   std::vector<Eigen::Isometry3d> out;

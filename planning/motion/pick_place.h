@@ -49,6 +49,8 @@ struct PickPlaceParams {
   /// Placements try the object as it stands, squared with the region, and squared then turned
   /// about the vertical by each of these.
   std::vector<double> placement_turns_rad = {0.25, -0.25};
+  /// See SuggestPlacements. Radians.
+  double reach_turn_min_rad = 0.6;
 };
 
 /// Which objects a suggested motion may pass through (DESIGN.md section 6).
@@ -118,9 +120,13 @@ class PickPlacePlanner {
 
   /// Object poses for `object` set down inside `region` (its footprint inside the region's box,
   /// its bottom on the region's floor, its yaw kept), nearest the region's centre first, clear of
-  /// the known objects other than the object itself.
-  std::vector<Eigen::Isometry3d> SuggestPlacements(const worldmodel::ObjectModel& object,
-                                                   const worldmodel::Region& region) const;
+  /// the known objects other than the object itself. Given the held object's pose in the tool,
+  /// also the object turned so that the gripper points from the shoulder towards the region, when
+  /// held as it is it points more than reach_turn_min_rad away from that (the wrist turned on a
+  /// move that stopped part-way: no placement with the object's yaw as it is has IK).
+  std::vector<Eigen::Isometry3d> SuggestPlacements(
+      const worldmodel::ObjectModel& object, const worldmodel::Region& region,
+      const std::optional<Eigen::Isometry3d>& X_tool_object = std::nullopt) const;
 
   /// The held object of a grasp of `object`.
   static HeldObject Held(const worldmodel::ObjectModel& object, const Grasp& grasp);

@@ -420,11 +420,11 @@ Suggestor GraspSuggestor(const std::shared_ptr<Context>& ctx, std::string object
 }
 
 // Where `model` may be set down in `target` (only wholly inside it, under strict_in).
-std::vector<Eigen::Isometry3d> PlacementsInto(const Context& ctx,
-                                              const motion::PickPlacePlanner& planner,
-                                              const worldmodel::ObjectModel& model,
-                                              const worldmodel::Region& target) {
-  std::vector<Eigen::Isometry3d> targets = planner.SuggestPlacements(model, target);
+std::vector<Eigen::Isometry3d> PlacementsInto(
+    const Context& ctx, const motion::PickPlacePlanner& planner,
+    const worldmodel::ObjectModel& model, const worldmodel::Region& target,
+    const std::optional<Eigen::Isometry3d>& X_tool_object = std::nullopt) {
+  std::vector<Eigen::Isometry3d> targets = planner.SuggestPlacements(model, target, X_tool_object);
   if (ctx.params.strict_in) {
     targets.erase(std::remove_if(targets.begin(), targets.end(),
                                  [&](const Eigen::Isometry3d& X) {
@@ -518,7 +518,8 @@ motion::ArmMotion PlaceMotionInto(Context& ctx, const PickPlaceWorld& world,
   return Memoised(ctx, world, key, "place " + object + " in " + target.name, [&] {
     const motion::PickPlacePlanner& planner = PlannerOf(world, ctx);
     const std::vector<Eigen::Isometry3d> targets =
-        PlacementsInto(ctx, planner, *HeldObjectModel(world), target);
+        PlacementsInto(ctx, planner, *HeldObjectModel(world), target,
+                       worldmodel::PoseOf(world.robot().arm.held->shape_tool));
     return FromHere(world, planner, [&](const motion::RobotState& from) {
       return planner.PlanPlace(from, targets, SupportUnder(world, target), protect,
                                motion::Deadline::In(ctx.params.motion_time_limit_s));

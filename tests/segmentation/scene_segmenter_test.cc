@@ -166,6 +166,37 @@ TEST(SceneSegmenterTest, AnObjectOnAPieceOfTheTableSeenApartIsFound) {
   EXPECT_FALSE(box_on_the_strip(-1.0)) << "without the join the strip is not the table";
 }
 
+// A box (5 x 7 cm) standing at the table's front edge (x 0.621 ... 0.671), seen from the side: the
+// steep top of the table's front face, in the table's band and beyond its hull, is not the box's
+// side (in trial run 30 of seed 1, after a slip, it joined the box to 17 cm of the edge, and no
+// grasp fitted it). The box is fitted its own size.
+TEST(SceneSegmenterTest, ABoxAtTheFrontEdgeIsNotJoinedToTheEdge) {
+  worldmodel::Scene scene =
+      worldmodel::LoadScene(std::string(PICKPLACE_DATASETS_DIR) + "/scenes/swap.yaml");
+  for (auto& o : scene.objects) {
+    if (o.id != "thing1") continue;
+    Eigen::Isometry3d X = worldmodel::PoseOf(o.shape);
+    X.translation().x() = 0.646;
+    X.translation().y() = -0.530;
+    o.shape = worldmodel::WithPose(o.shape, X);
+  }
+  scene.robot.head_pan = -0.5;
+  drivers::sim::SimulatedPr2 robot(scene, drivers::sim::SensorSimParams{}, 1);
+  const auto frame = robot.Sense();
+  const SceneSegmentation s = SegmentScene(frame.stereo, &*frame.laser);
+  const worldmodel::ObjectModel* box = nullptr;
+  for (const auto& o : s.objects) {
+    if (!o.cylinder && (o.box.center().head<2>() - Eigen::Vector2d(0.646, -0.530)).norm() < 0.03)
+      box = &o;
+  }
+  ASSERT_NE(box, nullptr);
+  Eigen::Vector2d footprint = 2.0 * box->box.half_extents().head<2>();
+  if (footprint.x() > footprint.y()) std::swap(footprint.x(), footprint.y());
+  EXPECT_NEAR(footprint.x(), 0.05, 0.008);
+  EXPECT_NEAR(footprint.y(), 0.07, 0.008);
+  EXPECT_NEAR(box->box.center().x(), 0.646, 0.006);
+}
+
 TEST(SceneSegmenterTest, NoPointsAndNoTableAreStatusesWithNotes) {
   worldmodel::PointCloud empty;
   const SceneSegmentation s = SegmentScene(empty, nullptr);

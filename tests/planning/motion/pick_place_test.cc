@@ -9,6 +9,7 @@
 #include "planning/motion/trajectory_validity.h"
 #include "worldmodel/overlap.h"
 #include "worldmodel/pose.h"
+#include "worldmodel/robot/pr2_arm.h"
 #include "worldmodel/robot/pr2_model.h"
 #include "worldmodel/scene_yaml.h"
 #include "worldmodel/world_from_scene.h"
@@ -317,6 +318,50 @@ TEST(PickPlaceTest, PlaceTheBoxInAParkingSpace) {
     EXPECT_GT(worldmodel::SignedDistance(placed, sp.centre), sp.radius_m);
   }
   EXPECT_THROW(planner.PlanPlace(w.Start(), targets, "table"), std::invalid_argument);
+}
+
+// An arm stopped part-way through a place's move leaves the wrist turned: the held box's yaw is
+// 80 degrees from where it was picked, and every placement keeping that yaw (or squaring it with
+// the region) points the gripper sideways, out of reach (trial run 46 of seed 1: no placement had
+// IK). Given the box's pose in the hand, the placements include the box turned so that the
+// gripper points from the shoulder towards the region, and one of them is reached.
+TEST(PickPlaceTest, AWristTurnedOnTheWayGetsPlacementsTurnedBackTowardsTheRegion) {
+  const SwapWorld& w = Swap();
+  const PickPlacePlanner planner(w.world);
+  const ArmMotion pick = planner.PlanPick(w.Start(), "thing1");
+  ASSERT_EQ(pick.status, MotionStatus::kSolved) << pick.reason;
+  const worldmodel::ObjectModel& box = *w.world.FindObject("thing1");
+  RobotState holding = w.Start();
+  holding.q = pick.segments.back().path.back();
+  holding.held = PickPlacePlanner::Held(box, *pick.grasp);
+  holding.gripper_opening_m = pick.grasp->width_m;
+  worldmodel::ObjectModel turned = box;
+  Eigen::Isometry3d X = box.box.pose();
+  X.linear() = Eigen::AngleAxisd(1.4, Eigen::Vector3d::UnitZ()).toRotationMatrix() * X.linear();
+  turned.box = worldmodel::OrientedBox(X, box.box.half_extents());
+  const worldmodel::Region& park = w.Region("park_a");
+
+  const auto kept = planner.SuggestPlacements(turned, park);
+  ASSERT_FALSE(kept.empty());
+  const ArmMotion sideways = planner.PlanPlace(holding, kept, "table");
+  EXPECT_EQ(sideways.status, MotionStatus::kNoIk) << sideways.reason;
+
+  const auto with_reach = planner.SuggestPlacements(turned, park, pick.grasp->X_tool_object);
+  ASSERT_FALSE(with_reach.empty());
+  const ArmMotion place = planner.PlanPlace(holding, with_reach, "table");
+  ASSERT_EQ(place.status, MotionStatus::kSolved) << place.reason;
+  // Where it is set down, the gripper points within 0.6 rad of the way from the shoulder.
+  const Eigen::Vector3d pointing =
+      (place.X_base_object_placed.linear() * pick.grasp->X_tool_object.linear().transpose()).col(0);
+  const Eigen::Vector3d c = place.X_base_object_placed.translation();
+  const double away = std::atan2(c.y() - worldmodel::kRightShoulderY, c.x() + 0.05);
+  EXPECT_LT(std::abs(std::remainder(std::atan2(pointing.y(), pointing.x()) - away, 2 * M_PI)),
+            0.6 + 0.25 + 1e-6);
+  // Held as picked, the grasp's pose adds nothing: the same placements.
+  const auto as_picked = planner.SuggestPlacements(box, park, pick.grasp->X_tool_object);
+  const auto plain = planner.SuggestPlacements(box, park);
+  ASSERT_EQ(as_picked.size(), plain.size());
+  for (std::size_t i = 0; i < plain.size(); ++i) EXPECT_TRUE(as_picked[i].isApprox(plain[i]));
 }
 
 // Closed on an object narrower than perceived, pitched fingers reach below its bottom: setting it
