@@ -127,6 +127,15 @@ PerceptionResult Perception::Update(const SensorFrame& frame) {
                              "; is the cloud's VIEWPOINT its sensor pose in base_link (a "
                              "camera-frame cloud belongs to `pickplace segment`)?");
   }
+  if (r.world.table) {
+    last_table_ = r.world.table;
+    last_cabinet_ = r.world.cabinet;
+  } else if (last_table_ && params_.keep_unseen_furniture) {
+    r.world.table = last_table_;
+    r.world.cabinet = last_cabinet_;
+    r.world.notes.push_back(std::string("the table") + (last_cabinet_ ? " and cabinet" : "") +
+                            " of the last frame that found them are kept");
+  }
   r.world.notes.insert(r.world.notes.end(), input_notes.begin(), input_notes.end());
   if (!last_laser_) r.world.notes.push_back("no laser sweep yet: the laser layer is empty");
   const auto t2 = Clock::now();

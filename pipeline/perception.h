@@ -24,6 +24,11 @@ struct PerceptionParams {
   std::size_t max_laser_points = 1'000'000;
   segmentation::SceneSegmenterParams segmenter;
   worldmodel::CollisionMapParams collision_map;
+  /// A frame in which no table is found (a large hole in the stereo frame, the camera turned
+  /// away) keeps the table and cabinet of the last frame that found them, with a note: they do
+  /// not move while the base stands still, and without them their laser returns would become
+  /// obstacles in the laser layer, the table top under every placement among them.
+  bool keep_unseen_furniture = true;
 };
 
 /// Wall-clock time of each stage, milliseconds.
@@ -56,7 +61,7 @@ class Perception {
 
   /// Builds a new world model from a frame. Throws std::invalid_argument for an inconsistent
   /// cloud (see PointCloud::Validate); a frame without a table gives a world model without one
-  /// and a note saying so.
+  /// and a note saying so, unless an earlier frame found one (keep_unseen_furniture).
   PerceptionResult Update(const SensorFrame& frame);
 
   const PerceptionParams& params() const { return params_; }
@@ -64,6 +69,8 @@ class Perception {
  private:
   PerceptionParams params_;
   std::vector<worldmodel::ObjectModel> previous_objects_;
+  std::optional<worldmodel::TableModel> last_table_;
+  std::optional<worldmodel::CabinetModel> last_cabinet_;
   std::optional<worldmodel::PointCloud> last_laser_;
   std::vector<Eigen::Vector3d> last_laser_base_;  ///< its kept points in base_link
   // Per-frame buffers, reused so that a stream of frames does not allocate them each time: the

@@ -164,6 +164,24 @@ ArmMotion PickPlacePlanner::PlanPickTier(const RobotState& current,
   lift_q.held.support_surface = support;
   lift_q.held.ignore_stereo_points = true;
 
+  // A fixed solid over the object (a shelf) within the lift's length: the lift goes back and up.
+  bool covered = false;
+  {
+    const worldmodel::OrientedBox& b = object.box;
+    const double length = params_.depart.desired_length_m;
+    Eigen::Isometry3d X = b.pose();
+    X.translation().z() += b.half_extents().z() + 0.5 * length;
+    worldmodel::CollisionExceptions fixed_only;
+    fixed_only.ignore_stereo_points = true;
+    fixed_only.ignore_laser_points = true;
+    for (const auto& o : world_.objects) {
+      if (o.movable) fixed_only.ignore_objects.insert(o.id);
+    }
+    fixed_only.ignore_objects.insert(object.id);
+    const worldmodel::OrientedBox column(
+        X, Eigen::Vector3d(b.half_extents().x(), b.half_extents().y(), 0.5 * length));
+    covered = world_.collision_map.CheckBox(column, fixed_only).has_value();
+  }
   std::vector<Grasp> grasps =
       given != nullptr ? *given : SuggestGrasps(object, world_, params_.grasps);
   if (static_cast<int>(grasps.size()) > params_.max_grasps) grasps.resize(params_.max_grasps);
@@ -228,8 +246,14 @@ ArmMotion PickPlacePlanner::PlanPickTier(const RobotState& current,
         m.log.push_back(m.reason);
         continue;
       }
-      StraightLineResult lift =
-          PlanStraightLine(ik_, checker_, holding, RetreatDirection(), lift_q, params_.depart);
+      StraightLineResult lift;
+      if (!covered) {
+        lift = PlanStraightLine(ik_, checker_, holding, params_.lift_direction, lift_q,
+                                params_.depart);
+      }
+      if (lift.status != MotionStatus::kSolved) {
+        lift = PlanStraightLine(ik_, checker_, holding, RetreatDirection(), lift_q, params_.depart);
+      }
       if (lift.status != MotionStatus::kSolved) {
         m.status = MotionStatus::kTooShort;
         m.reason = "the lift after grasp '" + g.name + "' is shorter than its minimum";

@@ -21,6 +21,13 @@ struct PickPlaceParams {
   MoveParams move;
   StraightLineParams approach;  ///< along ApproachDirection(), solved backwards from the grasp
   StraightLineParams depart;    ///< lift after a grasp, retreat after a place
+  /// The lift after a grasp, in base_link: along this (straight up) when no fixed solid lies
+  /// over the object within the lift's desired length, so that an object slipping out of the
+  /// gripper on the way falls back where it stood (lifted back and up, one picked near the
+  /// table's front edge fell to the floor); under a shelf, or when this way is too short, along
+  /// RetreatDirection(), which takes it out from under. The retreat after a place goes along
+  /// RetreatDirection().
+  Eigen::Vector3d lift_direction = Eigen::Vector3d::UnitZ();
   GraspParams grasps;
   IkParams ik;
   CollisionCheckerParams checker;

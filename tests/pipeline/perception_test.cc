@@ -1,5 +1,6 @@
 #include "pipeline/perception.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -127,6 +128,53 @@ TEST(PerceptionTest, AFrameWithoutATableSaysSoAndDoesNotCrash) {
   EXPECT_TRUE(r.world.objects.empty());
   ASSERT_FALSE(r.world.notes.empty());
   EXPECT_NE(r.world.notes.front().find("no table"), std::string::npos) << r.world.notes.front();
+}
+
+// A stereo frame that is all hole after one that saw the scene, the laser sweep kept: the table
+// and cabinet of the first frame are kept, said in a note, and their laser returns stay theirs
+// (in trial run 168 of seed 1 such a frame dropped them, every table-top return in the cabinet
+// became a laser-layer obstacle and no placement into it was free). A box 5 mm above the table
+// top in the cabinet, where nothing stands, is free; without the rule the world has no table and
+// the box meets laser cells.
+TEST(PerceptionTest, AFrameWithoutATableKeepsTheTableAndCabinetOfTheLastOne) {
+  const SensorFrame seen = Simulate(LoadShipped("swap"), 1);
+  SensorFrame hole = seen;
+  hole.laser.reset();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (auto& p : hole.stereo.points) p = Eigen::Vector3f(nan, nan, nan);
+  const auto after_hole = [&](bool keep) {
+    PerceptionParams params;
+    params.keep_unseen_furniture = keep;
+    Perception perception(params);
+    const PerceptionResult first = perception.Update(seen);
+    EXPECT_TRUE(first.world.table.has_value());
+    EXPECT_TRUE(first.world.cabinet.has_value());
+    return perception.Update(hole);
+  };
+  const auto hits_at = [](const PerceptionResult& r, double x, double y) {
+    worldmodel::CollisionExceptions except;
+    except.ignore_stereo_points = true;
+    const worldmodel::OrientedBox probe(
+        Eigen::Isometry3d(Eigen::Translation3d(x, y, 0.699 + 0.005 + 0.03)),
+        Eigen::Vector3d::Constant(0.03));
+    return r.world.collision_map.CheckBox(probe, except);
+  };
+  const PerceptionResult kept = after_hole(true);
+  ASSERT_TRUE(kept.world.table.has_value());
+  ASSERT_TRUE(kept.world.cabinet.has_value());
+  EXPECT_NEAR(kept.world.table->height_m, 0.699, 0.005);
+  EXPECT_EQ(kept.world.cabinet->parts.size(), 4u);
+  EXPECT_TRUE(std::any_of(kept.world.notes.begin(), kept.world.notes.end(), [](const auto& n) {
+    return n.find("table and cabinet of the last frame that found them are kept") !=
+           std::string::npos;
+  }));
+  EXPECT_FALSE(hits_at(kept, 0.80, -0.32).has_value());
+
+  const PerceptionResult dropped = after_hole(false);
+  EXPECT_FALSE(dropped.world.table.has_value());
+  const auto hit = hits_at(dropped, 0.80, -0.32);
+  ASSERT_TRUE(hit.has_value());
+  EXPECT_EQ(hit->layer, worldmodel::CollisionLayer::kLaserPoints);
 }
 
 TEST(PerceptionTest, EmptyAndAllNaNCloudsGiveAnEmptyWorld) {

@@ -320,6 +320,40 @@ TEST(PickPlaceTest, PlaceTheBoxInAParkingSpace) {
   EXPECT_THROW(planner.PlanPlace(w.Start(), targets, "table"), std::invalid_argument);
 }
 
+// The lift after a grasp goes straight up where it can (an object slipping out on the way falls
+// back where it stood; lifted back and up from near the table's front edge, one fell to the
+// floor in trial run 144 of seed 1), and back and up under the shelf, where up is blocked.
+TEST(PickPlaceTest, ALiftGoesStraightUpOnTheOpenTableAndBackUnderTheShelf) {
+  const auto lift_of = [](const worldmodel::Scene& scene, const std::string& id) {
+    const worldmodel::WorldModel world = worldmodel::WorldModelFromScene(scene);
+    const PickPlacePlanner planner(world);
+    RobotState start;
+    start.torso_m = scene.robot.torso_m;
+    start.q = scene.robot.right_arm;
+    const ArmMotion pick = planner.PlanPick(start, id);
+    EXPECT_EQ(pick.status, MotionStatus::kSolved) << pick.reason;
+    if (pick.status != MotionStatus::kSolved) return Eigen::Vector3d(0, 0, 0);
+    const MotionSegment& lift = pick.segments.back();
+    EXPECT_EQ(lift.name, "lift");
+    return Eigen::Vector3d(
+        worldmodel::RightArmToolPose(start.torso_m, lift.path.back()).translation() -
+        worldmodel::RightArmToolPose(start.torso_m, lift.path.front()).translation());
+  };
+  worldmodel::Scene open = Swap().scene;
+  for (auto& o : open.objects) {
+    if (o.id != "thing1") continue;
+    Eigen::Isometry3d X = worldmodel::PoseOf(o.shape);
+    X.translation().head<2>() = Eigen::Vector2d(0.70, -0.55);  // right of the cabinet
+    o.shape = worldmodel::WithPose(o.shape, X);
+  }
+  const Eigen::Vector3d up = lift_of(open, "thing1");
+  EXPECT_GE(up.z(), PickPlaceParams{}.depart.min_length_m - 1e-6);
+  EXPECT_LT(up.head<2>().norm(), 0.002) << up.transpose();
+  const Eigen::Vector3d back = lift_of(Swap().scene, "thing1");  // under the shelf
+  EXPECT_LT(back.x(), -0.05) << back.transpose();
+  EXPECT_GT(back.z(), 0.03) << back.transpose();
+}
+
 // An arm stopped part-way through a place's move leaves the wrist turned: the held box's yaw is
 // 80 degrees from where it was picked, and every placement keeping that yaw (or squaring it with
 // the region) points the gripper sideways, out of reach (trial run 46 of seed 1: no placement had
