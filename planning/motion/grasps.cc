@@ -99,6 +99,25 @@ std::vector<Grasp> SuggestGrasps(const worldmodel::ObjectModel& object,
       }
     }
   }
+  if (!object.cylinder) {
+    const double away = std::atan2(centre.y() - worldmodel::kRightShoulderY, centre.x() + 0.05);
+    if (std::abs(std::remainder(base_yaw - away, 2 * M_PI)) > params.box_turned_face_min_rad) {
+      const double other =
+          std::remainder(base_yaw - away, 2 * M_PI) > 0 ? base_yaw - M_PI / 2 : base_yaw + M_PI / 2;
+      for (std::size_t pi = 0; pi < params.forward_pitches_rad.size(); ++pi) {
+        const double pitch = params.forward_pitches_rad[pi];
+        const std::string base = (pi == 0 ? "forward" : "forward pitch" + Short(pitch)) + " face" +
+                                 Short(std::round(100 * other) / 100);
+        for (double dz : {0.0, 0.015}) {
+          if (std::abs(dz) >= half_height) continue;
+          for (double dyaw : {0.0, 0.25, -0.25}) {
+            add(Name(base, dz, dyaw), other + dyaw, pitch, centre + Eigen::Vector3d(0, 0, dz),
+                0.1 + 0.3 * pi + std::abs(dz) / 0.015 * 0.1 + std::abs(dyaw));
+          }
+        }
+      }
+    }
+  }
   if (params.top_grasps) {
     // Free height above the object: nothing of the table or cabinet in the column above it.
     const double top = centre.z() + half_height;

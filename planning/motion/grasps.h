@@ -21,6 +21,11 @@ struct GraspParams {
   /// Forward grasps of a round object point away from the right shoulder (its pan axis) rather
   /// than straight ahead: out to the right of the robot only such a grasp reaches.
   bool round_objects_face_shoulder = true;
+  /// A box whose faces all turn more than this from the way away from the right shoulder (one
+  /// set down turned about 45 degrees, out to the right) also gets forward grasps on the face
+  /// nearest that way, at offset yaws 0 and +-0.25 and a little dearer: the faces nearest
+  /// straight ahead are then out of reach. Radians.
+  double box_turned_face_min_rad = 0.75;
   bool top_grasps = true;
   /// A top grasp needs this much free height above the object (gripper and wrist).
   double top_clearance_m = 0.28;

@@ -573,8 +573,13 @@ std::vector<Eigen::Isometry3d> PickPlacePlanner::SuggestPlacements(
     const double d = worldmodel::YawOf(r.pose()) - worldmodel::YawOf(upright.pose()) - from;
     const double quarter = object.cylinder ? 2 * M_PI : M_PI / 2;
     const double square = from + std::remainder(d, quarter);
-    std::vector<double> wanted = {from, square};
+    // As it stands first; turned for the reach, squared first (a box left at an odd yaw is hard
+    // to grasp again).
+    std::vector<double> wanted;
+    if (from == 0.0) wanted.push_back(from);
+    wanted.push_back(square);
     for (const double extra : params_.placement_turns_rad) wanted.push_back(square + extra);
+    if (from != 0.0) wanted.push_back(from);
     for (const double t : wanted) {
       bool seen = false;
       for (const double u : turns) seen = seen || std::abs(u - t) < 0.02;

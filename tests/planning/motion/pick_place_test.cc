@@ -247,6 +247,42 @@ TEST(GraspsTest, ForwardGraspAtTheMiddleFirstAndTopGraspsOnlyWithHeadroom) {
   EXPECT_TRUE(SuggestGrasps(wide, w.world).empty());
 }
 
+// A box set down out to the right turned 41 degrees (yaw 2.29, trial run 90 of seed 1): its
+// faces nearest straight ahead point the gripper to the left, and no such grasp has IK there. It
+// also gets grasps on the face nearest the way away from the shoulder, and one of them picks it;
+// a box squared with the robot gets none.
+TEST(GraspsTest, ABoxTurnedOutToTheRightGetsGraspsOnTheFaceTowardsIt) {
+  const SwapWorld& w = Swap();
+  const worldmodel::ObjectModel& box = *w.world.FindObject("thing1");
+  const auto faced = [](const std::vector<Grasp>& grasps) {
+    return std::count_if(grasps.begin(), grasps.end(),
+                         [](const Grasp& g) { return g.name.find(" face") != std::string::npos; });
+  };
+  EXPECT_EQ(faced(SuggestGrasps(box, w.world)), 0);
+  worldmodel::WorldModel world = worldmodel::WorldModelFromScene(w.scene);
+  worldmodel::ObjectModel* turned = nullptr;
+  for (auto& o : world.objects) {
+    if (o.id == "thing1") turned = &o;
+  }
+  ASSERT_NE(turned, nullptr);
+  Eigen::Isometry3d X = worldmodel::MakePose(0.716, -0.733, box.box.center().z());
+  X.linear() = Eigen::AngleAxisd(2.29, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  turned->box = worldmodel::OrientedBox(X, box.box.half_extents());
+  world.collision_map.SetKnownObjects(worldmodel::KnownObjectsOf(world));
+  const auto grasps = SuggestGrasps(*turned, world);
+  EXPECT_GE(faced(grasps), 6);
+  GraspParams plain;
+  plain.box_turned_face_min_rad = 10.0;  // never
+  const PickPlacePlanner planner(world);
+  EXPECT_NE(
+      planner.PlanPickWithGrasps(w.Start(), "thing1", SuggestGrasps(*turned, world, plain)).status,
+      MotionStatus::kSolved)
+      << "the faces nearest straight ahead are out of reach";
+  const ArmMotion pick = planner.PlanPick(w.Start(), "thing1");
+  ASSERT_EQ(pick.status, MotionStatus::kSolved) << pick.reason;
+  EXPECT_NE(pick.grasp->name.find(" face"), std::string::npos) << pick.grasp->name;
+}
+
 TEST(PickPlaceTest, PickTheBoxInFrontCollisionFree) {
   const SwapWorld& w = Swap();
   const PickPlacePlanner planner(w.world);
@@ -391,6 +427,12 @@ TEST(PickPlaceTest, AWristTurnedOnTheWayGetsPlacementsTurnedBackTowardsTheRegion
   const double away = std::atan2(c.y() - worldmodel::kRightShoulderY, c.x() + 0.05);
   EXPECT_LT(std::abs(std::remainder(std::atan2(pointing.y(), pointing.x()) - away, 2 * M_PI)),
             0.6 + 0.25 + 1e-6);
+  // ... and the box is squared with the region (up to the 0.25 rad turns), not left at an odd yaw
+  // that no grasp nearest straight ahead takes again.
+  EXPECT_LE(std::abs(std::remainder(
+                worldmodel::YawOf(place.X_base_object_placed) - worldmodel::YawOf(park.box.pose()),
+                M_PI / 2)),
+            0.25 + 1e-6);
   // Held as picked, the grasp's pose adds nothing: the same placements.
   const auto as_picked = planner.SuggestPlacements(box, park, pick.grasp->X_tool_object);
   const auto plain = planner.SuggestPlacements(box, park);
