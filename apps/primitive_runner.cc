@@ -302,12 +302,18 @@ worldmodel::WorldModel PrimitiveRunner::Perceive(const pipeline::SensorFrame& fr
       still_lost.push_back(old);
       continue;
     }
-    if (params_.remember_unseen && !covered && (slipped || in_hole || !in_view)) {
+    // Set down by the arm and not seen since, in a frame that did not look at it (at the edge of
+    // a view that has too little of the table around it to find it on): remembered until a look
+    // at it decides (trial run 173: a box set down right of the cabinet was lost so, for good).
+    const bool unlooked = set_down_.count(old.id) > 0 && looking_at_ != old.id;
+    if (params_.remember_unseen && !covered && (slipped || in_hole || !in_view || unlooked)) {
       r.world.objects.push_back(old);
       r.world.notes.push_back(
           old.id + (slipped   ? " slipped from the gripper and is not seen: believed where it "
                                 "was picked"
                     : in_hole ? " lies in a hole of the stereo frame: remembered where it was"
+                    : in_view ? " is not seen where it was set down, in a frame that did not look "
+                                "at it: remembered there until a look at it"
                               : " is out of view: remembered where it was last seen or set down"));
       remembered = true;
     } else {
@@ -573,7 +579,9 @@ planning::hpn::ExecutionResult PrimitiveRunner::Execute(const planning::hpn::Pri
   }
   if (!sensed) frame = robot_.Sense();
   ReadJoints(frame.joints);
+  looking_at_ = name == pp::kLookPrimitive && !primitive.args.empty() ? primitive.args[0] : "";
   *world = Perceive(frame, &rec.perception_s);
+  looking_at_.clear();
   records_.push_back(rec);
   return {rec.success, rec.message};
 }

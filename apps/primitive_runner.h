@@ -177,6 +177,8 @@ class PrimitiveRunner {
   std::map<std::string, int> slipped_;  // and the frames perceived since the slip
   /// Objects believed where a place set them down, not seen since.
   std::set<std::string> set_down_;
+  /// The object the frame being perceived looked at (LookPrimitive), else empty.
+  std::string looking_at_;
   std::vector<std::string> frame_notes_;  // notes of the current frame, for the world model
   planning::motion::RobotState arm_;
   double head_pan_ = 0.0;

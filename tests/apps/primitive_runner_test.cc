@@ -443,6 +443,68 @@ TEST(PrimitiveRunnerTest, AnObjectMissedForAFrameTakesItsIdBackWhenSeenAgain) {
   for (const auto& o : world.objects) EXPECT_TRUE(o.id == "thing0" || o.id == "thing1") << o.id;
 }
 
+// A box set down in the cabinet beside loc_front that the frames after the place do not see (as
+// one at the edge of a view with too little table around it, trial run 173 of seed 1) is
+// remembered where it was set down, with a note, through a look at the can that has the spot in
+// view; a look at the box itself that does not see it either loses it.
+TEST(PrimitiveRunnerTest, ASetDownObjectUnseenIsRememberedUntilALookAtIt) {
+  const worldmodel::Scene scene = Swap();
+  drivers::sim::SimulatedRobot sim(scene, Fast(), 1);
+  HidingRobot robot(sim);
+  PrimitiveRunner runner(robot);
+  const auto regions = worldmodel::RegionsInBase(scene);
+  worldmodel::WorldModel world = runner.Start();
+  ASSERT_TRUE(runner.Execute(Make(pp::kLookPrimitive, {"thing1"}), &world).success);
+  const worldmodel::ObjectModel box = *world.FindObject("thing1");
+  pm::ArmMotion pick;
+  {
+    const pm::PickPlacePlanner planner(world);
+    pick = planner.PlanPick(runner.arm(), "thing1");
+  }
+  ASSERT_EQ(pick.status, pm::MotionStatus::kSolved) << pick.reason;
+  ASSERT_TRUE(
+      runner
+          .Execute(WithMotion(Make(pp::kPickPrimitive, {"thing1"}), pp::kPickMotionSuggestor, pick),
+                   &world)
+          .success);
+  pm::ArmMotion place;
+  {
+    const pm::PickPlacePlanner planner(world);
+    worldmodel::Region beside = RegionNamed(regions, "loc_front");
+    Eigen::Isometry3d X = beside.box.pose();
+    X.translation().y() -= 0.13;
+    beside.box = worldmodel::OrientedBox(X, beside.box.half_extents());
+    place = planner.PlanPlace(runner.arm(), planner.SuggestPlacements(box, beside), "table");
+  }
+  ASSERT_EQ(place.status, pm::MotionStatus::kSolved) << place.reason;
+  robot.hide = worldmodel::OrientedBox(place.X_base_object_placed,
+                                       box.box.half_extents() + Eigen::Vector3d::Constant(0.03));
+  robot.frames = 3;  // the place's frame, the look at the can, the look at the box
+  auto r = runner.Execute(
+      WithMotion(Make(pp::kPlacePrimitive, {"thing1", "beside"}), pp::kPlaceMotionSuggestor, place),
+      &world);
+  ASSERT_TRUE(r.success) << r.message;
+  const auto noted = [&](const std::string& what) {
+    return std::any_of(world.notes.begin(), world.notes.end(),
+                       [&](const std::string& n) { return n.find(what) != std::string::npos; });
+  };
+  const auto remembered = [&] {
+    const worldmodel::ObjectModel* b = world.FindObject("thing1");
+    return b != nullptr &&
+           (b->box.center() - place.X_base_object_placed.translation()).norm() < 0.01;
+  };
+  const std::string note =
+      "thing1 is not seen where it was set down, in a frame that did not look at it";
+  EXPECT_TRUE(remembered());
+  ASSERT_TRUE(runner.Execute(Make(pp::kLookPrimitive, {"thing0"}), &world).success);
+  EXPECT_TRUE(remembered());
+  EXPECT_TRUE(noted(note));
+  r = runner.Execute(Make(pp::kLookPrimitive, {"thing1"}), &world);
+  EXPECT_EQ(world.FindObject("thing1"), nullptr) << "a look at it decides";
+  EXPECT_EQ(runner.lost().count("thing1"), 1u);
+  EXPECT_TRUE(noted("thing1 was not seen where it was believed to be"));
+}
+
 // A box that slips is believed where it was picked for the frame taken with the arm over it; a
 // look that then sees the place and not the box (here the camera is kept from seeing it where it
 // fell) loses it, with a note that says so, and the runner reports it lost.
