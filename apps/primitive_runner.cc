@@ -304,7 +304,7 @@ worldmodel::WorldModel PrimitiveRunner::Perceive(const pipeline::SensorFrame& fr
     }
     // Set down by the arm and not seen since, in a frame that did not look at it (at the edge of
     // a view that has too little of the table around it to find it on): remembered until a look
-    // at it decides (trial run 173: a box set down right of the cabinet was lost so, for good).
+    // at it decides (trial run 172: a box set down right of the cabinet was lost so, for good).
     const bool unlooked = set_down_.count(old.id) > 0 && looking_at_ != old.id;
     if (params_.remember_unseen && !covered && (slipped || in_hole || !in_view || unlooked)) {
       r.world.objects.push_back(old);

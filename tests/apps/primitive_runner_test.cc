@@ -444,7 +444,7 @@ TEST(PrimitiveRunnerTest, AnObjectMissedForAFrameTakesItsIdBackWhenSeenAgain) {
 }
 
 // A box set down in the cabinet beside loc_front that the frames after the place do not see (as
-// one at the edge of a view with too little table around it, trial run 173 of seed 1) is
+// one at the edge of a view with too little table around it, trial run 172 of seed 1) is
 // remembered where it was set down, with a note, through a look at the can that has the spot in
 // view; a look at the box itself that does not see it either loses it.
 TEST(PrimitiveRunnerTest, ASetDownObjectUnseenIsRememberedUntilALookAtIt) {

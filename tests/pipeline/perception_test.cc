@@ -132,7 +132,7 @@ TEST(PerceptionTest, AFrameWithoutATableSaysSoAndDoesNotCrash) {
 
 // A stereo frame that is all hole after one that saw the scene, the laser sweep kept: the table
 // and cabinet of the first frame are kept, said in a note, and their laser returns stay theirs
-// (in trial run 168 of seed 1 such a frame dropped them, every table-top return in the cabinet
+// (in trial run 167 of seed 1 such a frame dropped them, every table-top return in the cabinet
 // became a laser-layer obstacle and no placement into it was free). A box 5 mm above the table
 // top in the cabinet, where nothing stands, is free; without the rule the world has no table and
 // the box meets laser cells.

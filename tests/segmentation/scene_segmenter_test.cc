@@ -130,7 +130,7 @@ TEST(SceneSegmenterTest, APatchJustBelowTheTableTopIsNotTheTable) {
 
 // The box set down right of the cabinet (y -0.54), the head turned so that the camera sees the
 // table inside the cabinet and, apart from it, a strip right of the cabinet's wall, a seventh of
-// it: the strip is more of the table, and the box on it is an object (in trial run 91 of seed 1
+// it: the strip is more of the table, and the box on it is an object (in trial run 90 of seed 1
 // it was not, and the box was lost). Without the join the strip's box is outside the table.
 TEST(SceneSegmenterTest, AnObjectOnAPieceOfTheTableSeenApartIsFound) {
   worldmodel::Scene scene =

@@ -247,7 +247,7 @@ TEST(GraspsTest, ForwardGraspAtTheMiddleFirstAndTopGraspsOnlyWithHeadroom) {
   EXPECT_TRUE(SuggestGrasps(wide, w.world).empty());
 }
 
-// A box set down out to the right turned 41 degrees (yaw 2.29, trial run 90 of seed 1): its
+// A box set down out to the right turned 41 degrees (yaw 2.29, trial run 89 of seed 1): its
 // faces nearest straight ahead point the gripper to the left, and no such grasp has IK there. It
 // also gets grasps on the face nearest the way away from the shoulder, and one of them picks it;
 // a box squared with the robot gets none.
@@ -358,7 +358,7 @@ TEST(PickPlaceTest, PlaceTheBoxInAParkingSpace) {
 
 // The lift after a grasp goes straight up where it can (an object slipping out on the way falls
 // back where it stood; lifted back and up from near the table's front edge, one fell to the
-// floor in trial run 144 of seed 1), and back and up under the shelf, where up is blocked.
+// floor in trial run 143 of seed 1), and back and up under the shelf, where up is blocked.
 TEST(PickPlaceTest, ALiftGoesStraightUpOnTheOpenTableAndBackUnderTheShelf) {
   const auto lift_of = [](const worldmodel::Scene& scene, const std::string& id) {
     const worldmodel::WorldModel world = worldmodel::WorldModelFromScene(scene);
@@ -392,7 +392,7 @@ TEST(PickPlaceTest, ALiftGoesStraightUpOnTheOpenTableAndBackUnderTheShelf) {
 
 // An arm stopped part-way through a place's move leaves the wrist turned: the held box's yaw is
 // 80 degrees from where it was picked, and every placement keeping that yaw (or squaring it with
-// the region) points the gripper sideways, out of reach (trial run 46 of seed 1: no placement had
+// the region) points the gripper sideways, out of reach (trial run 45 of seed 1: no placement had
 // IK). Given the box's pose in the hand, the placements include the box turned so that the
 // gripper points from the shoulder towards the region, and one of them is reached.
 TEST(PickPlaceTest, AWristTurnedOnTheWayGetsPlacementsTurnedBackTowardsTheRegion) {
@@ -444,7 +444,7 @@ TEST(PickPlaceTest, AWristTurnedOnTheWayGetsPlacementsTurnedBackTowardsTheRegion
 // down on the table they would touch the table. The box here is held as if its bottom were 2.5 cm
 // below the grasp (it is 3.75 cm): set down with no release height, every placement collides with
 // the table; by default the box is released a few millimetres above the table and drops (trial
-// run 49 of seed 1 had no plan for this reason after its second pick).
+// run 48 of seed 1 had no plan for this reason after its second pick).
 TEST(PickPlaceTest, FingersReachingBelowTheHeldObjectReleaseItJustAboveTheTable) {
   const SwapWorld& w = Swap();
   const PickPlacePlanner planner(w.world);
