@@ -18,6 +18,22 @@ pipeline::SensorFrame SwapFrame(std::uint64_t seed) {
   return robot.Sense();
 }
 
+// A frame of the swap scene with the box (thing1) moved to (x, y) and the head turned to `pan`.
+pipeline::SensorFrame SwapFrameWithTheBoxAt(double x, double y, double pan) {
+  worldmodel::Scene scene =
+      worldmodel::LoadScene(std::string(PICKPLACE_DATASETS_DIR) + "/scenes/swap.yaml");
+  for (auto& o : scene.objects) {
+    if (o.id != "thing1") continue;
+    Eigen::Isometry3d X = worldmodel::PoseOf(o.shape);
+    X.translation().x() = x;
+    X.translation().y() = y;
+    o.shape = worldmodel::WithPose(o.shape, X);
+  }
+  scene.robot.head_pan = pan;
+  drivers::sim::SimulatedPr2 robot(scene, drivers::sim::SensorSimParams{}, 1);
+  return robot.Sense();
+}
+
 TEST(SceneSegmenterTest, FindsTableCabinetAndTheTwoObjectsWithLabels) {
   const auto frame = SwapFrame(1);
   const SceneSegmentation s = SegmentScene(frame.stereo, &*frame.laser);
@@ -133,18 +149,7 @@ TEST(SceneSegmenterTest, APatchJustBelowTheTableTopIsNotTheTable) {
 // it: the strip is more of the table, and the box on it is an object (in trial run 90 of seed 1
 // it was not, and the box was lost). Without the join the strip's box is outside the table.
 TEST(SceneSegmenterTest, AnObjectOnAPieceOfTheTableSeenApartIsFound) {
-  worldmodel::Scene scene =
-      worldmodel::LoadScene(std::string(PICKPLACE_DATASETS_DIR) + "/scenes/swap.yaml");
-  for (auto& o : scene.objects) {
-    if (o.id != "thing1") continue;
-    Eigen::Isometry3d X = worldmodel::PoseOf(o.shape);
-    X.translation().x() = 0.719;
-    X.translation().y() = -0.540;
-    o.shape = worldmodel::WithPose(o.shape, X);
-  }
-  scene.robot.head_pan = -0.35;
-  drivers::sim::SimulatedPr2 robot(scene, drivers::sim::SensorSimParams{}, 1);
-  const auto frame = robot.Sense();
+  const auto frame = SwapFrameWithTheBoxAt(0.719, -0.540, -0.35);
   const auto box_on_the_strip = [&](double join) {
     SceneSegmenterParams params;
     params.level_plane_join_m = join;
@@ -171,18 +176,7 @@ TEST(SceneSegmenterTest, AnObjectOnAPieceOfTheTableSeenApartIsFound) {
 // side (in trial run 30 of seed 1, after a slip, it joined the box to 17 cm of the edge, and no
 // grasp fitted it). The box is fitted its own size.
 TEST(SceneSegmenterTest, ABoxAtTheFrontEdgeIsNotJoinedToTheEdge) {
-  worldmodel::Scene scene =
-      worldmodel::LoadScene(std::string(PICKPLACE_DATASETS_DIR) + "/scenes/swap.yaml");
-  for (auto& o : scene.objects) {
-    if (o.id != "thing1") continue;
-    Eigen::Isometry3d X = worldmodel::PoseOf(o.shape);
-    X.translation().x() = 0.646;
-    X.translation().y() = -0.530;
-    o.shape = worldmodel::WithPose(o.shape, X);
-  }
-  scene.robot.head_pan = -0.5;
-  drivers::sim::SimulatedPr2 robot(scene, drivers::sim::SensorSimParams{}, 1);
-  const auto frame = robot.Sense();
+  const auto frame = SwapFrameWithTheBoxAt(0.646, -0.530, -0.5);
   const SceneSegmentation s = SegmentScene(frame.stereo, &*frame.laser);
   const worldmodel::ObjectModel* box = nullptr;
   for (const auto& o : s.objects) {

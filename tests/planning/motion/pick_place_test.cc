@@ -30,6 +30,14 @@ struct SwapWorld {
     s.q = scene.robot.right_arm;
     return s;
   }
+  // The arm at the end of `pick`'s lift, holding `object` in its grasp.
+  RobotState HoldingAfter(const ArmMotion& pick, const worldmodel::ObjectModel& object) const {
+    RobotState holding = Start();
+    holding.q = pick.segments.back().path.back();
+    holding.held = PickPlacePlanner::Held(object, *pick.grasp);
+    holding.gripper_opening_m = pick.grasp->width_m;
+    return holding;
+  }
   const worldmodel::Region& Region(const std::string& name) const {
     for (const auto& r : regions) {
       if (r.name == name) return r;
@@ -325,10 +333,7 @@ TEST(PickPlaceTest, PlaceTheBoxInAParkingSpace) {
   const ArmMotion pick = planner.PlanPick(w.Start(), "thing1");
   ASSERT_EQ(pick.status, MotionStatus::kSolved) << pick.reason;
   const worldmodel::ObjectModel& box = *w.world.FindObject("thing1");
-  RobotState holding = w.Start();
-  holding.q = pick.segments.back().path.back();
-  holding.held = PickPlacePlanner::Held(box, *pick.grasp);
-  holding.gripper_opening_m = pick.grasp->width_m;
+  RobotState holding = w.HoldingAfter(pick, box);
   const auto targets = planner.SuggestPlacements(box, w.Region("park_a"));
   ASSERT_FALSE(targets.empty());
   // The first placement is the region's centre, the box's bottom on the table.
@@ -401,10 +406,7 @@ TEST(PickPlaceTest, AWristTurnedOnTheWayGetsPlacementsTurnedBackTowardsTheRegion
   const ArmMotion pick = planner.PlanPick(w.Start(), "thing1");
   ASSERT_EQ(pick.status, MotionStatus::kSolved) << pick.reason;
   const worldmodel::ObjectModel& box = *w.world.FindObject("thing1");
-  RobotState holding = w.Start();
-  holding.q = pick.segments.back().path.back();
-  holding.held = PickPlacePlanner::Held(box, *pick.grasp);
-  holding.gripper_opening_m = pick.grasp->width_m;
+  RobotState holding = w.HoldingAfter(pick, box);
   worldmodel::ObjectModel turned = box;
   Eigen::Isometry3d X = box.box.pose();
   X.linear() = Eigen::AngleAxisd(1.4, Eigen::Vector3d::UnitZ()).toRotationMatrix() * X.linear();
@@ -458,10 +460,7 @@ TEST(PickPlaceTest, FingersReachingBelowTheHeldObjectReleaseItJustAboveTheTable)
   Eigen::Vector3d half = low.box.half_extents();
   half.z() = 0.5 * (top - bottom);
   low.box = worldmodel::OrientedBox(X, half);
-  RobotState holding = w.Start();
-  holding.q = pick.segments.back().path.back();
-  holding.held = PickPlacePlanner::Held(low, *pick.grasp);
-  holding.gripper_opening_m = pick.grasp->width_m;
+  RobotState holding = w.HoldingAfter(pick, low);
   const auto targets = planner.SuggestPlacements(low, w.Region("park_a"));
   ASSERT_FALSE(targets.empty());
 
@@ -505,10 +504,7 @@ TEST(PickPlaceTest, APlacesMoveKeepsAPaddingAroundTheHeldObject) {
   const PickPlacePlanner base(w.world);
   const ArmMotion pick = base.PlanPick(w.Start(), "thing1");
   ASSERT_EQ(pick.status, MotionStatus::kSolved) << pick.reason;
-  RobotState holding = w.Start();
-  holding.q = pick.segments.back().path.back();
-  holding.held = PickPlacePlanner::Held(box, *pick.grasp);
-  holding.gripper_opening_m = pick.grasp->width_m;
+  RobotState holding = w.HoldingAfter(pick, box);
   const auto targets = base.SuggestPlacements(box, w.Region("park_a"));
   const ArmMotion first = base.PlanPlace(holding, targets, "table");
   ASSERT_EQ(first.status, MotionStatus::kSolved) << first.reason;
