@@ -93,7 +93,10 @@ bool MayOverlap(const PickPlaceWorld& world, const std::string& object,
                               region.box.half_extents() + Eigen::Vector3d::Constant(grow))};
   if (!zone.is_motion()) return worldmodel::Overlaps(grown.box, zone.RegionIn(world).box);
   const MotionVolume& m = *zone.motion();
+  // After the place the arm has left the motion's start and the object its old place: the
+  // motion's free-space moves are stale and do not count for it (SweptObjects).
   for (std::size_t i = 0; i < m.motion.segments.size(); ++i) {
+    if (m.motion.segments[i].name == "move") continue;
     if (!world.validity()
              .Overlaps(m.segment_states[i], m.motion.segments[i].path, {grown})
              .regions.empty()) {

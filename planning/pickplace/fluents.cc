@@ -13,6 +13,9 @@
 namespace pickplace::planning::pickplace {
 namespace {
 
+// An object whose centre moved by no more than this still stands where it stood.
+constexpr double kStillThereM = 0.01;
+
 const PickPlaceWorld& Pp(const hpn::World& world) { return hpn::WorldAs<PickPlaceWorld>(world); }
 
 // FNV-1a over a motion's waypoints and what it carries: a short, deterministic id.
@@ -72,19 +75,45 @@ std::shared_ptr<const MotionVolume> MakeVolume(const PickPlaceWorld& world,
     }
     volume->released.insert(id);
   }
+  // The movable objects its moves were planned through, and where they stood.
+  if (!m.colliding_objects.empty()) {
+    for (std::size_t i = 0; i < m.segments.size(); ++i) {
+      if (m.segments[i].name != "move") continue;
+      const motion::SweptOverlaps& o =
+          world.validity().Overlaps(volume->segment_states[i], m.segments[i].path, {});
+      for (const auto& id : o.objects) {
+        const worldmodel::ObjectModel* obj = world.model().FindObject(id);
+        if (obj == nullptr || !obj->movable || id == object) continue;
+        volume->move_through.emplace(id, obj->box.center());
+      }
+    }
+  }
   volume->id = std::string(place ? "PlaceMotion(" : "PickMotion(") + object + ")#" +
                MotionHash(m, volume->start.held ? volume->start.held->id : std::string());
   return volume;
 }
 
-// The known objects a motion's swept volume reaches, over all its segments.
+// The known objects a motion's swept volume reaches, over its segments. Once the arm has left the
+// motion's start, its free-space moves are stale (MotionVolume::move_through): they count only
+// for the objects they were planned through, where those still stand; the straight lines at the
+// object stay as they are.
 std::vector<std::string> SweptObjects(const PickPlaceWorld& world, const MotionVolume& volume) {
   std::vector<std::string> out;
   motion::TrajectoryValidity& validity = world.validity();
+  const bool at_start = ArmIsAtStart(world, volume);
+  const auto still_through = [&](const std::string& id) {
+    const auto it = volume.move_through.find(id);
+    if (it == volume.move_through.end()) return false;
+    const worldmodel::ObjectModel* o = world.model().FindObject(id);
+    return o != nullptr && (o->box.center() - it->second).norm() <= kStillThereM;
+  };
   for (std::size_t i = 0; i < volume.motion.segments.size(); ++i) {
+    const bool stale = !at_start && volume.motion.segments[i].name == "move";
+    if (stale && volume.move_through.empty()) continue;
     const motion::SweptOverlaps& o =
         validity.Overlaps(volume.segment_states[i], volume.motion.segments[i].path, {});
     for (const auto& id : o.objects) {
+      if (stale && !still_through(id)) continue;
       if (std::find(out.begin(), out.end(), id) == out.end()) out.push_back(id);
     }
   }

@@ -11,10 +11,13 @@
 // parking space) or the swept volume of a pick or place motion.
 
 #include <functional>
+#include <map>
 #include <memory>
 #include <set>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "planning/hpn/fluent.h"
 #include "planning/motion/pick_place.h"
@@ -41,6 +44,11 @@ struct MotionVolume {
   /// released, within the collision padding): the motion departs from them, so they are not in
   /// its way (unless it passes through them later, as motion.colliding_objects says).
   std::set<std::string> released;
+  /// Movable objects the free-space moves pass through where the motion was planned (a tier
+  /// that may), with their centres then. Once the arm has left the start, the moves are stale:
+  /// the motion is planned again from wherever the arm is and goes round what is in their way
+  /// now. They then count only for these objects, where they still stand.
+  std::map<std::string, Eigen::Vector3d> move_through;
 };
 
 /// The volume of a pick of `object` planned in `world` (the object as it stands there is what the

@@ -8,6 +8,8 @@
 #include "planning/hpn/goal.h"
 #include "tests/planning/pickplace/swap_world.h"
 #include "worldmodel/overlap.h"
+#include "worldmodel/robot/pr2_arm.h"
+#include "worldmodel/shape.h"
 
 namespace pickplace::planning::pickplace {
 namespace {
@@ -198,6 +200,65 @@ TEST(FluentsTest, ClearXOverAMotionUsesItsSweptVolume) {
   }
   EXPECT_TRUE(ClearX(zone, {"thing0"}).Holds(*MakeWorld(cleared)));
   EXPECT_THROW(In("thing0", zone), std::invalid_argument);
+}
+
+TEST(FluentsTest, AStaleMoveCountsOnlyWhatItWasPlannedThroughWhereItStands) {
+  const auto scene = SwapScene();
+  const auto w = MakeWorld(scene);
+  const motion::ArmMotion pick = w->planner().PlanPick(w->robot().arm, "thing1");
+  ASSERT_EQ(pick.status, motion::MotionStatus::kSolved) << pick.reason;
+  ASSERT_EQ(pick.segments.front().name, "move");
+  // A box where the gripper is half way along the free-space move.
+  const auto& move = pick.segments.front().path;
+  ASSERT_GE(move.size(), 2u);
+  const auto tool_at = [&](double t) {
+    return worldmodel::RightArmToolPose(w->robot().arm.torso_m,
+                                        motion::Interpolate(move.front(), move.back(), t))
+        .translation();
+  };
+  const Eigen::Vector3d mid = tool_at(0.5);
+  const auto with_obstacle_at = [&](const Eigen::Vector3d& p) {
+    auto s = scene;
+    worldmodel::SceneObject o = s.objects.back();
+    for (const auto& candidate : s.objects) {
+      if (candidate.id == "thing1") o = candidate;
+    }
+    o.id = "thing2";
+    o.shape = worldmodel::WithPose(o.shape, Eigen::Isometry3d(Eigen::Translation3d(p)));
+    s.objects.push_back(o);
+    return s;
+  };
+  const auto in_the_way = with_obstacle_at(mid);
+  RobotKnowledge moved = w->robot();
+  moved.arm.q[0] += 0.1;
+  {
+    // Planned with nothing in its way, then something stands there: while the arm is at the
+    // start the move runs as it is, so it counts; once the arm has left, the move is planned again
+    // and it does not.
+    const auto volume = PickMotionVolume(*w, "thing1", pick);
+    EXPECT_TRUE(volume->move_through.empty());
+    const Zone zone = Zone::Swept(volume);
+    EXPECT_TRUE(Overlaps("thing2", zone).Holds(*MakeWorld(in_the_way)));
+    EXPECT_FALSE(Overlaps("thing2", zone).Holds(*MakeWorld(in_the_way, {}, moved)));
+    // The approach and lift at the box are not planned again: the box itself still counts.
+    EXPECT_TRUE(ClearX(zone, {"thing1"}).Holds(*MakeWorld(in_the_way, {}, moved)));
+  }
+  {
+    // Planned through it (a tier that may): it counts as long as it stands there, wherever the
+    // arm is; moved to where the gripper is at another waypoint of the move, it no longer does.
+    motion::ArmMotion through = pick;
+    through.colliding_objects = {"thing2"};
+    const auto world_then = MakeWorld(in_the_way);
+    const auto volume = PickMotionVolume(*world_then, "thing1", through);
+    ASSERT_EQ(volume->move_through.count("thing2"), 1u);
+    const Zone zone = Zone::Swept(volume);
+    EXPECT_TRUE(Overlaps("thing2", zone).Holds(*MakeWorld(in_the_way, {}, moved)));
+    const Eigen::Vector3d elsewhere = tool_at(0.25);
+    ASSERT_GE((elsewhere - mid).norm(), 0.03);
+    const auto shifted = with_obstacle_at(elsewhere);
+    EXPECT_TRUE(Overlaps("thing2", zone).Holds(*MakeWorld(shifted)));
+    EXPECT_FALSE(Overlaps("thing2", zone).Holds(*MakeWorld(shifted, {}, moved)));
+  }
 }
 
 }  // namespace
