@@ -72,7 +72,11 @@ std::optional<std::string> GateMotion(const pm::CollisionChecker& checker,
   for (const auto& seg : motion.segments) {
     if (seg.name != "move" || seg.path.empty()) continue;
     pm::RobotState state = arm;
-    if (!seg.holding) state.held.reset();
+    if (!seg.holding) {
+      // A move holding nothing is a pick's: the gripper opens before it (ArmStepsOf).
+      state.held.reset();
+      state.gripper_opening_m = worldmodel::kGripperMaxOpening;
+    }
     pm::CollisionQuery q;
     q.arm.ignore_objects = movable;
     q.held.ignore_objects = movable;
