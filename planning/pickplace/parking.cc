@@ -393,11 +393,11 @@ std::optional<worldmodel::Region> ParkingSpaceGenerator::PassesAt(const Spot& sp
       ++why.unreachable;
       return std::nullopt;
     }
-    if (!fit_) return region;
   }
-  // The forward grasps of the object there, those whose yaw is nearest the tool's yaw after the
-  // turn first; with a fit required, only those that fit where the object goes next (to pick it
-  // up again, when held).
+  // The forward grasps of the object there (to pick it up again, when held: a held grasp that
+  // sets it down beside a wall can leave no fresh grasp that reaches it), those whose yaw is
+  // nearest the tool's yaw after the turn first; with a fit required, only those that fit where
+  // the object goes next.
   std::vector<motion::Grasp> grasps =
       motion::SuggestGrasps(moved, world_.model(), world_.motion_params().grasps);
   grasps.erase(std::remove_if(grasps.begin(), grasps.end(),

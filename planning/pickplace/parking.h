@@ -84,7 +84,8 @@ struct ParkingParams {
 ///   by their swept volume);
 /// - the camera sees (require_line_of_sight);
 /// - the right arm reaches: one of the first `reach_grasps` forward grasps of the object there has
-///   a collision-free IK solution, and so has the start of its approach.
+///   a collision-free IK solution, and so has the start of its approach (for a held object, its
+///   held grasp as well: it is set down in that and picked up again in a fresh one).
 /// First `first` (e.g. where the held object was picked from) when it passes, then the world's
 /// parking regions (at their centres) and the sampled spots, farthest from the other movable
 /// objects first (up to spread_cap_m), and among equals the regions, then the spots nearest them

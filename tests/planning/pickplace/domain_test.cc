@@ -16,6 +16,7 @@
 namespace pickplace::planning::pickplace {
 namespace {
 
+using testing::HoldingAtLiftEnd;
 using testing::MakeWorld;
 using testing::SwapScene;
 
@@ -41,16 +42,6 @@ std::vector<std::string> Pre(const hpn::Operator& op, const hpn::World& world, i
   const hpn::Goal goal;
   return Names(op.preconditions ? op.preconditions(hpn::LevelQuery{world, goal, level, bindings})
                                 : std::vector<hpn::Fluent>{});
-}
-
-// The robot at the end of `pick`'s lift, holding `id` in its grasp.
-RobotKnowledge HoldingAtLiftEnd(const PickPlaceWorld& w, const std::string& id,
-                                const motion::ArmMotion& pick) {
-  RobotKnowledge r = w.robot();
-  r.arm.q = pick.segments.back().path.back();
-  r.arm.held = motion::PickPlacePlanner::Held(*w.model().FindObject(id), *pick.grasp);
-  r.arm.gripper_opening_m = pick.grasp->width_m;
-  return r;
 }
 
 std::vector<std::string> S(std::vector<std::string> v) {

@@ -18,6 +18,7 @@
 namespace pickplace::planning::pickplace {
 namespace {
 
+using testing::HoldingAtLiftEnd;
 using testing::MakeWorld;
 using testing::SwapScene;
 
@@ -121,6 +122,31 @@ TEST(ParkingTest, ProtectedRegionsAndPutBackFirst) {
   world.table.reset();
   PickPlaceWorld tableless(std::move(world), worldmodel::RegionsInBase(scene), w->robot(), {}, 2);
   EXPECT_THROW(ParkingSpaceGenerator(tableless, box, {}), std::invalid_argument);
+}
+
+// A held object is set down in its held grasp and picked up again in a fresh one: a spot needs
+// both. With no fresh grasp to try (reach_grasps 0), the held box gets no spot; with them, every
+// spot it gets has a fresh grasp the arm reaches.
+TEST(ParkingTest, AHeldObjectIsParkedOnlyWhereAFreshGraspReachesItToo) {
+  const auto w = MakeWorld(SwapScene());
+  const motion::ArmMotion pick = w->planner().PlanPick(w->robot().arm, "thing1");
+  ASSERT_EQ(pick.status, motion::MotionStatus::kSolved) << pick.reason;
+  const auto holding = MakeWorld(SwapScene(), {}, HoldingAtLiftEnd(*w, "thing1", pick));
+  const worldmodel::ObjectModel& box = *holding->model().FindObject("thing1");
+  const std::vector<Zone> avoid = {Zone::Named("loc_back"), Zone::Named("loc_front")};
+  const auto spaces = SuggestParkingSpaces(*holding, box, avoid);
+  ASSERT_FALSE(spaces.empty());
+  for (const auto& s : spaces) {
+    worldmodel::ObjectModel there = box;
+    Eigen::Isometry3d X = motion::ObjectPose(box);
+    X.translation() = s.box.center();
+    X.translation().z() = holding->model().table->height_m + box.box.half_extents().z();
+    there.box = worldmodel::OrientedBox(X, box.box.half_extents());
+    EXPECT_TRUE(ReachableByBruteForce(*w, there)) << s.name;
+  }
+  ParkingParams no_fresh_grasp;
+  no_fresh_grasp.reach_grasps = 0;
+  EXPECT_TRUE(SuggestParkingSpaces(*holding, box, avoid, no_fresh_grasp).empty());
 }
 
 // True when the segment from a to b passes through the box (slab test in the box's frame).

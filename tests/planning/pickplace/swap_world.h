@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "planning/motion/pick_place.h"
 #include "planning/pickplace/domain_world.h"
 #include "worldmodel/scene.h"
 #include "worldmodel/scene_yaml.h"
@@ -27,6 +28,16 @@ inline std::unique_ptr<PickPlaceWorld> MakeWorld(const worldmodel::Scene& scene,
   return std::make_unique<PickPlaceWorld>(worldmodel::WorldModelFromScene(scene),
                                           worldmodel::RegionsInBase(scene), robot ? *robot : r,
                                           std::move(knowledge), 1);
+}
+
+/// The robot at the end of `pick`'s lift, holding `id` in its grasp.
+inline RobotKnowledge HoldingAtLiftEnd(const PickPlaceWorld& w, const std::string& id,
+                                       const motion::ArmMotion& pick) {
+  RobotKnowledge r = w.robot();
+  r.arm.q = pick.segments.back().path.back();
+  r.arm.held = motion::PickPlacePlanner::Held(*w.model().FindObject(id), *pick.grasp);
+  r.arm.gripper_opening_m = pick.grasp->width_m;
+  return r;
 }
 
 }  // namespace pickplace::planning::pickplace::testing
