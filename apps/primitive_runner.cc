@@ -146,6 +146,25 @@ std::optional<std::string> GateMotion(const pm::CollisionChecker& checker,
   return std::nullopt;
 }
 
+std::vector<std::string> DropSplitPieces(std::vector<worldmodel::ObjectModel>& objects,
+                                         std::vector<int>& match,
+                                         const std::vector<worldmodel::ObjectModel>& known) {
+  std::vector<std::string> notes;
+  for (std::size_t i = objects.size(); i-- > 0;) {
+    if (match[i] >= 0) continue;
+    const Eigen::Vector3d c = objects[i].box.center();
+    std::string inside;
+    for (std::size_t j = 0; j < objects.size() && inside.empty(); ++j) {
+      if (j != i && match[j] >= 0 && objects[j].box.Contains(c)) inside = known[match[j]].id;
+    }
+    if (inside.empty()) continue;
+    notes.push_back("an object seen with its centre inside " + inside + " is taken as part of it");
+    objects.erase(objects.begin() + static_cast<long>(i));
+    match.erase(match.begin() + static_cast<long>(i));
+  }
+  return notes;
+}
+
 std::vector<drivers::ArmStep> ArmStepsOf(const pm::ArmMotion& motion, bool open_first) {
   std::vector<drivers::ArmStep> steps;
   bool holding = !motion.segments.empty() && motion.segments.front().holding;
@@ -261,6 +280,10 @@ worldmodel::WorldModel PrimitiveRunner::Perceive(const pipeline::SensorFrame& fr
     known_matched[k] = true;
   }
   bool renamed = false;
+  const std::vector<std::string> pieces = DropSplitPieces(r.world.objects, match, known);
+  const bool dropped = !pieces.empty();
+  if (dropped) renamed = true;
+  r.world.notes.insert(r.world.notes.end(), pieces.begin(), pieces.end());
   for (std::size_t i = 0; i < r.world.objects.size(); ++i) {
     auto& o = r.world.objects[i];
     std::string id;
@@ -393,7 +416,7 @@ worldmodel::WorldModel PrimitiveRunner::Perceive(const pipeline::SensorFrame& fr
     }
     map.SetKnownObjects(objects);
   }
-  if (remembered) {
+  if (remembered || dropped) {
     // The remembered objects' cells belong to them, not to layers 2 and 3.
     map.SetStereoPoints(CroppedBase(frame.stereo, params_.perception));
   }

@@ -70,6 +70,15 @@ struct PrimitiveRunnerParams {
   double set_down_margin_m = 0.01;
 };
 
+/// Perception's split pieces: of `objects` (one frame's detections; match[i] the index into
+/// `known` of the known object detection i was found again as, or -1 for a new one), removes each
+/// new one whose centre lies inside the box of one found again (two solids cannot stand one inside
+/// the other: the segmentation split it off), and its entry of `match`. Returns a note for each
+/// ("an object seen with its centre inside thing1 is taken as part of it").
+std::vector<std::string> DropSplitPieces(std::vector<worldmodel::ObjectModel>& objects,
+                                         std::vector<int>& match,
+                                         const std::vector<worldmodel::ObjectModel>& known);
+
 /// Converts a planned pick or place (motion::ArmMotion) into robot steps: its segments in order,
 /// the gripper closed where the motion starts holding the object and opened where it stops; a
 /// pick (a motion that starts holding) opens the gripper first when `open_first`.

@@ -75,6 +75,35 @@ TEST(ArmStepsOfTest, GripperClosesWhereHoldingStartsAndOpensWhereItStops) {
 // The closed loop on the swap scene with primitives of its own (motions planned here with the
 // motion planner on the perceived world, as the domain's suggestors would): scan, look, pick the
 // box, park it, look again. Checked against the simulator's truth.
+TEST(DropSplitPiecesTest, ANewObjectCentredInsideOneFoundAgainIsDropped) {
+  const auto box_at = [](const std::string& id, double x, double y, double half) {
+    worldmodel::ObjectModel o;
+    o.id = id;
+    o.box = worldmodel::OrientedBox(Eigen::Isometry3d(Eigen::Translation3d(x, y, 0.79)),
+                                    Eigen::Vector3d(half, half, 0.035));
+    return o;
+  };
+  const std::vector<worldmodel::ObjectModel> known = {box_at("thing1", 0.69, -0.73, 0.03)};
+  // Found again as thing1; a piece 1.8 cm off (inside it); an object beside it (outside).
+  std::vector<worldmodel::ObjectModel> objects = {box_at("thing0", 0.691, -0.733, 0.03),
+                                                  box_at("thing1", 0.679, -0.720, 0.02),
+                                                  box_at("thing2", 0.691, -0.66, 0.03)};
+  std::vector<int> match = {0, -1, -1};
+  const auto notes = DropSplitPieces(objects, match, known);
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_EQ(notes[0], "an object seen with its centre inside thing1 is taken as part of it");
+  ASSERT_EQ(objects.size(), 2u);
+  EXPECT_EQ(objects[0].id, "thing0");
+  EXPECT_EQ(objects[1].id, "thing2");
+  EXPECT_EQ(match, (std::vector<int>{0, -1}));
+  // Two new objects, one inside the other: neither was found again, both stay.
+  std::vector<worldmodel::ObjectModel> fresh = {box_at("a", 0.69, -0.73, 0.03),
+                                                box_at("b", 0.70, -0.73, 0.02)};
+  std::vector<int> none = {-1, -1};
+  EXPECT_TRUE(DropSplitPieces(fresh, none, known).empty());
+  EXPECT_EQ(fresh.size(), 2u);
+}
+
 TEST(PrimitiveRunnerTest, PicksAndParksTheBoxKeepingItsIdAndTheTruthAgrees) {
   const worldmodel::Scene scene = Swap();
   drivers::sim::SimulatedRobot sim(scene, Fast(), 1);
