@@ -72,11 +72,7 @@ std::optional<std::string> GateMotion(const pm::CollisionChecker& checker,
   for (const auto& seg : motion.segments) {
     if (seg.name != "move" || seg.path.empty()) continue;
     pm::RobotState state = arm;
-    if (!seg.holding) {
-      // A move holding nothing is a pick's: the gripper opens before it (ArmStepsOf).
-      state.held.reset();
-      state.gripper_opening_m = worldmodel::kGripperMaxOpening;
-    }
+    if (!seg.holding) state.held.reset();
     pm::CollisionQuery q;
     q.arm.ignore_objects = movable;
     q.held.ignore_objects = movable;
@@ -168,12 +164,20 @@ std::vector<std::string> DropSplitPieces(std::vector<worldmodel::ObjectModel>& o
 std::vector<drivers::ArmStep> ArmStepsOf(const pm::ArmMotion& motion, bool open_first) {
   std::vector<drivers::ArmStep> steps;
   bool holding = !motion.segments.empty() && motion.segments.front().holding;
-  bool starts_holding = false;
-  for (const auto& s : motion.segments) {
-    if (s.holding && !holding) starts_holding = true;
+  // A pick (a motion that starts holding) opens the gripper where its approach starts: the move
+  // there runs with the gripper as it is, as the planner plans it (closed on nothing after a
+  // slip, the fingers open wider than planned would reach out of the padding).
+  std::size_t open_before = motion.segments.size();
+  for (std::size_t i = 0; i < motion.segments.size(); ++i) {
+    const bool next_holds = i + 1 < motion.segments.size() && motion.segments[i + 1].holding;
+    if (!holding && !motion.segments[i].holding && next_holds) {
+      open_before = i;
+      break;
+    }
   }
-  if (open_first && starts_holding) steps.push_back(drivers::ArmStep::Open("open"));
-  for (const auto& s : motion.segments) {
+  for (std::size_t i = 0; i < motion.segments.size(); ++i) {
+    const auto& s = motion.segments[i];
+    if (open_first && i == open_before) steps.push_back(drivers::ArmStep::Open("open"));
     if (s.holding && !holding) steps.push_back(drivers::ArmStep::Close("grasp"));
     if (!s.holding && holding) steps.push_back(drivers::ArmStep::Open("release"));
     holding = s.holding;

@@ -81,7 +81,8 @@ std::vector<std::string> DropSplitPieces(std::vector<worldmodel::ObjectModel>& o
 
 /// Converts a planned pick or place (motion::ArmMotion) into robot steps: its segments in order,
 /// the gripper closed where the motion starts holding the object and opened where it stops; a
-/// pick (a motion that starts holding) opens the gripper first when `open_first`.
+/// pick (a motion that starts holding) opens the gripper where its approach starts when
+/// `open_first` (the move runs with the gripper as it is, as it was planned).
 std::vector<drivers::ArmStep> ArmStepsOf(const planning::motion::ArmMotion& motion,
                                          bool open_first);
 

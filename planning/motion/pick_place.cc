@@ -260,10 +260,8 @@ ArmMotion PickPlacePlanner::PlanPickTier(const RobotState& current,
         m.log.push_back(m.reason);
         continue;
       }
-      // The gripper opens before the move (it runs open, whatever it was left at: closed on
-      // nothing after a slip).
       MoveResult move =
-          PlanMove(checker_, open, approach.path.front(), move_q, params_.move, deadline);
+          PlanMove(checker_, current, approach.path.front(), move_q, params_.move, deadline);
       if (move.status != MotionStatus::kSolved) {
         m.status = move.status;
         m.reason =

@@ -58,9 +58,8 @@ std::shared_ptr<const MotionVolume> MakeVolume(const PickPlaceWorld& world,
       }
     } else {
       s.held.reset();
-      // Holding nothing, the gripper is open: it opens before a pick's move and approach, and
-      // stays open on a place's retreat.
-      s.gripper_opening_m = worldmodel::kGripperMaxOpening;
+      // Approaching for a grasp and retreating from a place, the gripper is open.
+      if (place || segment.name == "approach") s.gripper_opening_m = worldmodel::kGripperMaxOpening;
     }
     volume->segment_states.push_back(std::move(s));
   }

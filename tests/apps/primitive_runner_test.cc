@@ -63,18 +63,20 @@ TEST(ArmStepsOfTest, GripperClosesWhereHoldingStartsAndOpensWhereItStops) {
     for (const auto& st : steps) s += (s.empty() ? "" : " ") + st.name;
     return s;
   };
-  EXPECT_EQ(kinds(ArmStepsOf(pick, true)), "open move approach grasp lift");
+  // The gripper opens where the approach starts: the move runs with it as it is (as planned).
+  EXPECT_EQ(kinds(ArmStepsOf(pick, true)), "move open approach grasp lift");
   EXPECT_EQ(kinds(ArmStepsOf(pick, false)), "move approach grasp lift");
   EXPECT_EQ(kinds(ArmStepsOf(place, true)), "move approach release retreat");
   const auto steps = ArmStepsOf(pick, true);
-  EXPECT_EQ(steps[0].kind, drivers::ArmStep::Kind::kOpenGripper);
+  EXPECT_EQ(steps[1].kind, drivers::ArmStep::Kind::kOpenGripper);
   EXPECT_EQ(steps[3].kind, drivers::ArmStep::Kind::kCloseGripper);
   EXPECT_EQ(steps[4].kind, drivers::ArmStep::Kind::kPath);
+  // With a departure first, still after the move.
+  pm::ArmMotion departing = pick;
+  departing.segments.insert(departing.segments.begin(), {"depart", {q}, false});
+  EXPECT_EQ(kinds(ArmStepsOf(departing, true)), "depart move open approach grasp lift");
 }
 
-// The closed loop on the swap scene with primitives of its own (motions planned here with the
-// motion planner on the perceived world, as the domain's suggestors would): scan, look, pick the
-// box, park it, look again. Checked against the simulator's truth.
 TEST(DropSplitPiecesTest, ANewObjectCentredInsideOneFoundAgainIsDropped) {
   const auto box_at = [](const std::string& id, double x, double y, double half) {
     worldmodel::ObjectModel o;
@@ -104,6 +106,9 @@ TEST(DropSplitPiecesTest, ANewObjectCentredInsideOneFoundAgainIsDropped) {
   EXPECT_EQ(fresh.size(), 2u);
 }
 
+// The closed loop on the swap scene with primitives of its own (motions planned here with the
+// motion planner on the perceived world, as the domain's suggestors would): scan, look, pick the
+// box, park it, look again. Checked against the simulator's truth.
 TEST(PrimitiveRunnerTest, PicksAndParksTheBoxKeepingItsIdAndTheTruthAgrees) {
   const worldmodel::Scene scene = Swap();
   drivers::sim::SimulatedRobot sim(scene, Fast(), 1);

@@ -2,7 +2,6 @@
 // picks and places with their tiers, and trajectory validity.
 #include "planning/motion/pick_place.h"
 
-#include <memory>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -311,59 +310,6 @@ TEST(PickPlaceTest, PickTheBoxInFrontCollisionFree) {
   EXPECT_TRUE(X.isApprox(m.grasp->X_base_tool, 1e-5));
   // The move is densely free of everything.
   EXPECT_TRUE(DenselyFree(planner.checker(), w.Start(), m.segments[0].path, {}));
-}
-
-TEST(PickPlaceTest, APicksMoveIsPlannedWithTheGripperOpenAsItRuns) {
-  // The gripper opens before a pick's move (a slip leaves it closed on nothing): the move must
-  // be free with the fingers open. A 1 cm block that the open fingers touch where the arm is,
-  // and the closed ones do not, stops a pick from there.
-  const SwapWorld& w = Swap();
-  RobotState closed = w.Start();
-  closed.gripper_opening_m = 0.0;
-  RobotState open = w.Start();
-  open.gripper_opening_m = worldmodel::kGripperMaxOpening;
-  const Eigen::Isometry3d X_world_tool =
-      worldmodel::BaseLinkPose(w.scene.robot) * worldmodel::RightArmToolPose(open.torso_m, open.q);
-  std::unique_ptr<PickPlacePlanner> planner;
-  worldmodel::WorldModel world;
-  for (double y = 0.02; y <= 0.08 && !planner; y += 0.005) {
-    for (const double x : {0.0, 0.01, -0.01}) {
-      for (const double sign : {1.0, -1.0}) {
-        worldmodel::Scene scene = w.scene;
-        const Eigen::Isometry3d X_world_block =
-            X_world_tool * Eigen::Translation3d(x, sign * y, 0.0);
-        scene.objects.push_back(
-            {"block",
-             "block",
-             worldmodel::OrientedBox(X_world_block, Eigen::Vector3d::Constant(0.005)),
-             {0, 0, 0},
-             false});
-        world = worldmodel::WorldModelFromScene(scene);
-        auto candidate = std::make_unique<PickPlacePlanner>(world);
-        if (candidate->checker().InCollision(open, {}) &&
-            !candidate->checker().InCollision(closed, {})) {
-          planner = std::move(candidate);
-          break;
-        }
-      }
-      if (planner) break;
-    }
-  }
-  ASSERT_NE(planner, nullptr) << "no spot touched by the open fingers only";
-  const ArmMotion m = planner->PlanPick(closed, "thing1");
-  if (m.status == MotionStatus::kSolved) {
-    EXPECT_TRUE(DenselyFree(planner->checker(), open, m.segments[0].path, {}))
-        << "the move runs with the gripper open";
-  } else {
-    // Every grasp's move starts with the open fingers in the block.
-    std::string log;
-    bool move_refused = false;
-    for (const auto& line : m.log) {
-      log += line + "\n";
-      move_refused = move_refused || line.find("the move to grasp") != std::string::npos;
-    }
-    EXPECT_TRUE(move_refused) << log;
-  }
 }
 
 TEST(PickPlaceTest, TheCanBehindTheBoxNeedsTierTwoAndNamesTheBox) {
