@@ -126,23 +126,9 @@ ParkingSpaceGenerator::ParkingSpaceGenerator(const PickPlaceWorld& world,
     const worldmodel::Region& r = zone.RegionIn(world_);
     if (r.kind == worldmodel::RegionKind::kParking) others.push_back(r.box.center().head<2>());
   }
-  // The way in to a spot: the last way_in_m of the line from the shoulder to it, which the hand
-  // comes along to set an object down there or fetch it. A spot on another object's way in, or
-  // with another object on its own, is as near it as it is to that line.
-  const Eigen::Vector2d shoulder_xy = p_shoulder.head<2>();
-  const auto to_way_in = [&](const Eigen::Vector2d& p, const Eigen::Vector2d& to) {
-    const Eigen::Vector2d d = to - shoulder_xy;
-    const double length = d.norm();
-    if (params_.way_in_m <= 0.0 || length < 1e-9) return (p - to).norm();
-    const Eigen::Vector2d u = d / length;
-    const double t = std::clamp((p - shoulder_xy).dot(u), length - params_.way_in_m, length);
-    return (p - (shoulder_xy + t * u)).norm();
-  };
   const auto spread = [&](const Spot& s) {
     double d = params_.spread_cap_m;
-    for (const auto& o : others) {
-      d = std::min({d, to_way_in(s.xy_base, o), to_way_in(o, s.xy_base)});
-    }
+    for (const auto& o : others) d = std::min(d, (s.xy_base - o).norm());
     return static_cast<int>(std::floor(d / params_.spread_step_m + 1e-9));
   };
   const auto distance = [&anchors](const Spot& s) {

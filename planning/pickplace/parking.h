@@ -61,11 +61,6 @@ struct ParkingParams {
   /// fetching it does not sweep through the other.
   double spread_cap_m = 1.0;
   double spread_step_m = 0.05;
-  /// The distance is taken to the other object's way in (the last way_in_m of the line from the
-  /// right shoulder to it, along which the hand comes to fetch it), and from it to the spot's:
-  /// a spot between the shoulder and another object, or with one between, counts as near it.
-  /// 0: the distance between the two alone.
-  double way_in_m = 0.25;
   /// Where the object cannot be set down as it stands, it may be turned about the vertical,
   /// half way and then all the way to where the gripper, holding it as it will (or does),
   /// points away from the right shoulder: the arm then reaches farther out. Turns smaller than
@@ -93,12 +88,12 @@ struct ParkingParams {
 ///   held grasp as well: it is set down in that and picked up again in a fresh one).
 /// First `first` (e.g. where the held object was picked from) when it passes, then the world's
 /// parking regions (at their centres) and the sampled spots, farthest from the other movable
-/// objects and their ways in first (up to spread_cap_m; way_in_m), and among equals the regions,
-/// then the spots nearest them (or, without any, nearest the right arm's side of the table's front
-/// edge). At a spot the object is turned to face away from the shoulder (face_shoulder). Each is a
-/// Region (kind kParking) named "<where>:<object>" ("park_a:thing0", "table(720,-530):thing0",
-/// "from(740,-170):thing1"; millimetres in base_link) whose box is the object's bounding box at the
-/// spot, grown by `margin_m`. Builds the world's motion planner for the reachability test.
+/// objects first (up to spread_cap_m), and among equals the regions, then the spots nearest them
+/// (or, without any, nearest the right arm's side of the table's front edge). At a spot the object
+/// is turned to face away from the shoulder (face_shoulder). Each is a Region (kind kParking)
+/// named "<where>:<object>" ("park_a:thing0", "table(720,-530):thing0", "from(740,-170):thing1";
+/// millimetres in base_link) whose box is the object's bounding box at the spot, grown by
+/// `margin_m`. Builds the world's motion planner for the reachability test.
 class ParkingSpaceGenerator {
  public:
   /// Throws std::invalid_argument when the world has no table.

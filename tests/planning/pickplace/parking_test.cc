@@ -13,7 +13,6 @@
 #include "tests/planning/pickplace/swap_world.h"
 #include "worldmodel/overlap.h"
 #include "worldmodel/pose.h"
-#include "worldmodel/robot/pr2_arm.h"
 #include "worldmodel/robot/pr2_model.h"
 
 namespace pickplace::planning::pickplace {
@@ -37,19 +36,6 @@ bool ReachableByBruteForce(const PickPlaceWorld& w, const worldmodel::ObjectMode
   return false;
 }
 
-// The right shoulder's pan axis over the table (PR2.md: 0.188 m right of the torso, 5 cm behind
-// base_link's origin).
-Eigen::Vector2d ShoulderXy() { return {-0.05, worldmodel::kRightShoulderY}; }
-
-// Distance from p to the last `way_in` metres of the line from the shoulder to `to`.
-double ToWayIn(const Eigen::Vector2d& shoulder, const Eigen::Vector2d& p, const Eigen::Vector2d& to,
-               double way_in) {
-  const Eigen::Vector2d u = (to - shoulder).normalized();
-  const double length = (to - shoulder).norm();
-  const double t = std::clamp((p - shoulder).dot(u), length - way_in, length);
-  return (p - (shoulder + t * u)).norm();
-}
-
 TEST(ParkingTest, SpacesAreOnTheTableSizedClearAndReachable) {
   const auto w = MakeWorld(SwapScene());
   for (const char* id : {"thing0", "thing1"}) {
@@ -59,15 +45,11 @@ TEST(ParkingTest, SpacesAreOnTheTableSizedClearAndReachable) {
     const auto spaces = SuggestParkingSpaces(*w, object, avoid, params);
     ASSERT_GE(spaces.size(), 2u) << id;
     EXPECT_EQ(spaces.size(), static_cast<std::size_t>(params.max_candidates));
-    // Farthest from the other movable object and its way in first (and the other object from
-    // the spot's way in), in steps of spread_step_m.
+    // Farthest from the other movable object first, in steps of spread_step_m.
     const worldmodel::ObjectModel& other =
         *w->model().FindObject(id == std::string("thing0") ? "thing1" : "thing0");
-    const Eigen::Vector2d shoulder = ShoulderXy();
     const auto spread = [&](const worldmodel::Region& s) {
-      const Eigen::Vector2d a = s.box.center().head<2>(), b = other.box.center().head<2>();
-      const double d = std::min({(a - b).norm(), ToWayIn(shoulder, a, b, params.way_in_m),
-                                 ToWayIn(shoulder, b, a, params.way_in_m)});
+      const double d = (s.box.center().head<2>() - other.box.center().head<2>()).norm();
       return static_cast<int>(
           std::floor(std::min(d, params.spread_cap_m) / params.spread_step_m + 1e-9));
     };
@@ -140,37 +122,6 @@ TEST(ParkingTest, ProtectedRegionsAndPutBackFirst) {
   world.table.reset();
   PickPlaceWorld tableless(std::move(world), worldmodel::RegionsInBase(scene), w->robot(), {}, 2);
   EXPECT_THROW(ParkingSpaceGenerator(tableless, box, {}), std::invalid_argument);
-}
-
-// With the can standing deep on the right, farthest-first alone puts the box on the line from the
-// shoulder to the can, where the hand comes to fetch it (and fetching the box would pass the
-// can). Taken as near the can as it is to that way, that spot comes after spots off it.
-TEST(ParkingTest, SpotsOnAnotherObjectsWayInComeLast) {
-  auto scene = SwapScene();
-  for (auto& o : scene.objects) {
-    if (o.id != "thing0") continue;
-    Eigen::Isometry3d X = worldmodel::PoseOf(o.shape);
-    X.translation().x() = 0.85;
-    X.translation().y() = -0.65;
-    o.shape = worldmodel::WithPose(o.shape, X);
-  }
-  const auto w = MakeWorld(scene);
-  const worldmodel::ObjectModel& box = *w->model().FindObject("thing1");
-  const Eigen::Vector2d can = w->model().FindObject("thing0")->box.center().head<2>();
-  const std::vector<Zone> avoid = {Zone::Named("loc_back"), Zone::Named("loc_front")};
-  const Eigen::Vector2d shoulder = ShoulderXy();
-  const auto off_the_way = [&](const worldmodel::Region& s) {
-    const Eigen::Vector2d p = s.box.center().head<2>();
-    return std::min(ToWayIn(shoulder, p, can, 0.25), ToWayIn(shoulder, can, p, 0.25));
-  };
-  ParkingParams plain;
-  plain.way_in_m = 0.0;
-  const auto without = SuggestParkingSpaces(*w, box, avoid, plain);
-  ASSERT_FALSE(without.empty());
-  EXPECT_LT(off_the_way(without.front()), 0.05) << without.front().name;
-  const auto with = SuggestParkingSpaces(*w, box, avoid);
-  ASSERT_FALSE(with.empty());
-  EXPECT_GE(off_the_way(with.front()), 0.10) << with.front().name;
 }
 
 // A held object is set down in its held grasp and picked up again in a fresh one: a spot needs
