@@ -211,7 +211,8 @@ TEST(FluentsTest, AStaleMoveCountsOnlyWhatItWasPlannedThroughWhereItStands) {
   // A box where the gripper is half way along the free-space move.
   const auto& move = pick.segments.front().path;
   ASSERT_GE(move.size(), 2u);
-  const auto tool_at = [&](double t) {
+  // Returns a vector, not a block of the temporary pose.
+  const auto tool_at = [&](double t) -> Eigen::Vector3d {
     return worldmodel::RightArmToolPose(w->robot().arm.torso_m,
                                         motion::Interpolate(move.front(), move.back(), t))
         .translation();
