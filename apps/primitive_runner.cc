@@ -283,10 +283,9 @@ worldmodel::WorldModel PrimitiveRunner::Perceive(const pipeline::SensorFrame& fr
     match[i] = static_cast<int>(k);
     known_matched[k] = true;
   }
-  bool renamed = false;
   const std::vector<std::string> pieces = DropSplitPieces(r.world.objects, match, known);
   const bool dropped = !pieces.empty();
-  if (dropped) renamed = true;
+  bool renamed = dropped;  // the known objects change
   r.world.notes.insert(r.world.notes.end(), pieces.begin(), pieces.end());
   for (std::size_t i = 0; i < r.world.objects.size(); ++i) {
     auto& o = r.world.objects[i];
