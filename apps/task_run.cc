@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <fstream>
@@ -26,6 +27,7 @@
 #include "planning/pickplace/fluents.h"
 #include "planning/pickplace/goal_parser.h"
 #include "worldmodel/overlap.h"
+#include "worldmodel/pose.h"
 #include "worldmodel/robot/pr2_model.h"
 #include "worldmodel/world_from_scene.h"
 
@@ -56,6 +58,13 @@ std::string Clip(const std::string& s, std::size_t n = 150) {
 Eigen::Vector3d TrueCentreInBase(const worldmodel::Scene& truth, const std::string& id) {
   return worldmodel::BaseLinkPose(truth.robot).inverse() *
          worldmodel::PoseOf(truth.FindObject(id)->shape).translation();
+}
+
+// The yaw of a pose about base_link's vertical, folded into [-45, 45] degrees: a box looks the
+// same turned by a quarter turn, so this is what perception can tell apart.
+double QuarterTurnYaw(const Eigen::Isometry3d& X) {
+  const double yaw = worldmodel::YawOf(X);
+  return yaw - (M_PI / 2) * std::round(yaw / (M_PI / 2));
 }
 
 // The true movable object nearest a perceived position (base_link), within `max_m`.
@@ -310,15 +319,18 @@ TaskOutcome RunTask(const TaskConfig& cfg) {
       char buf[256];
       for (const auto& obj : w.model().objects) {
         const Eigen::Vector3d c = obj.box.center();
-        std::snprintf(buf, sizeof(buf), "    perceived %s at (%.3f, %.3f, %.3f)%s", obj.id.c_str(),
-                      c.x(), c.y(), c.z(), obj.cylinder ? " round" : "");
+        std::snprintf(buf, sizeof(buf), "    perceived %s at (%.3f, %.3f, %.3f) yaw %+.2f%s",
+                      obj.id.c_str(), c.x(), c.y(), c.z(), QuarterTurnYaw(obj.box.pose()),
+                      obj.cylinder ? " round" : "");
         say(buf);
       }
       for (const auto& obj : sim.truth().objects) {
         if (!obj.movable) continue;
         const Eigen::Vector3d c = TrueCentreInBase(sim.truth(), obj.id);
-        std::snprintf(buf, sizeof(buf), "    true %s at (%.3f, %.3f, %.3f)", obj.id.c_str(), c.x(),
-                      c.y(), c.z());
+        std::snprintf(buf, sizeof(buf), "    true %s at (%.3f, %.3f, %.3f) yaw %+.2f",
+                      obj.id.c_str(), c.x(), c.y(), c.z(),
+                      QuarterTurnYaw(worldmodel::BaseLinkPose(sim.truth().robot).inverse() *
+                                     worldmodel::PoseOf(obj.shape)));
         say(buf);
       }
       for (const auto& n : w.model().notes) say("    note: " + n);

@@ -61,6 +61,20 @@ std::string DescribeContacts(const std::vector<CollisionContact>& contacts) {
   return s.empty() ? "nothing" : s;
 }
 
+// Why a straight line fell short: " (2 cm, then a collision with table)".
+std::string ShortBy(const StraightLineResult& line, const CollisionChecker& checker,
+                    RobotState like, const CollisionQuery& query) {
+  if (line.stopped_by.empty()) return "";
+  std::string s = " (" +
+                  std::to_string(static_cast<int>(std::lround(100 * line.achieved_length_m))) +
+                  " cm, then " + line.stopped_by;
+  if (line.blocked_at && line.stopped_by == "a collision") {
+    like.q = *line.blocked_at;
+    s += " with " + DescribeContacts(checker.Contacts(like, query));
+  }
+  return s + ")";
+}
+
 std::set<std::string> With(std::set<std::string> s, const std::string& id) {
   s.insert(id);
   return s;
@@ -138,6 +152,124 @@ ArmMotion PickPlacePlanner::PlanPickImpl(const RobotState& current, const std::s
   return last;
 }
 
+void PickPlacePlanner::GraspQueries(const worldmodel::ObjectModel& object,
+                                    const CollisionQuery& move_q,
+                                    const std::set<std::string>& ignore, CollisionQuery* grasp_q,
+                                    CollisionQuery* lift_q) const {
+  // Fingers may touch the object being grasped (DESIGN.md section 3), and the stray stereo points
+  // just above the surface it stands on (they work down there; the surface itself still
+  // collides); the lifted object may leave its support surface and ignores stray stereo points.
+  const std::string support = object.support.empty() ? std::string("table") : object.support;
+  *grasp_q = move_q;
+  grasp_q->arm.ignore_objects = With(ignore, object.id);
+  grasp_q->arm.noise_surface = support;
+  grasp_q->arm.support_band_m = params_.noise_band_m;
+  *lift_q = *grasp_q;
+  lift_q->held.ignore_objects = ignore;
+  lift_q->held.support_surface = support;
+  lift_q->held.ignore_stereo_points = true;
+}
+
+bool PickPlacePlanner::Covered(const worldmodel::ObjectModel& object) const {
+  // A fixed solid over the object (a shelf) within the lift's length: the lift goes back and up.
+  const worldmodel::OrientedBox& b = object.box;
+  const double length = params_.depart.desired_length_m;
+  Eigen::Isometry3d X = b.pose();
+  X.translation().z() += b.half_extents().z() + 0.5 * length;
+  worldmodel::CollisionExceptions fixed_only;
+  fixed_only.ignore_stereo_points = true;
+  fixed_only.ignore_laser_points = true;
+  for (const auto& o : world_.objects) {
+    if (o.movable) fixed_only.ignore_objects.insert(o.id);
+  }
+  fixed_only.ignore_objects.insert(object.id);
+  const worldmodel::OrientedBox column(
+      X, Eigen::Vector3d(b.half_extents().x(), b.half_extents().y(), 0.5 * length));
+  return world_.collision_map.CheckBox(column, fixed_only).has_value();
+}
+
+PickPlacePlanner::GraspLines PickPlacePlanner::PlanGraspLines(
+    const RobotState& current, const worldmodel::ObjectModel& object, const Grasp& g,
+    const worldmodel::ArmJoints& q_grasp, const CollisionQuery& grasp_q,
+    const CollisionQuery& lift_q, bool covered, const StraightLineParams& approach_params,
+    const StraightLineParams& lift_params) const {
+  GraspLines r;
+  RobotState at = current;
+  at.q = q_grasp;
+  at.gripper_opening_m = worldmodel::kGripperMaxOpening;
+  r.approach = PlanApproach(ik_, checker_, at, ApproachDirection(), grasp_q, approach_params);
+  if (r.approach.status != MotionStatus::kSolved) {
+    r.status = MotionStatus::kTooShort;
+    r.reason = "the approach to grasp '" + g.name + "' is shorter than its minimum" +
+               ShortBy(r.approach, checker_, at, grasp_q);
+    return r;
+  }
+  RobotState holding = at;
+  holding.held = Held(object, g);
+  holding.gripper_opening_m = std::min(g.width_m, worldmodel::kGripperMaxOpening);
+  // Closed on the object, the fingers reach farther forward (lower, when pitched) than open: they
+  // must be clear there too, as setting the object down again will require, with the margin for
+  // an object narrower than perceived.
+  RobotState closed = holding;
+  closed.gripper_opening_m =
+      std::max(0.0, holding.gripper_opening_m - params_.closed_fingers_margin_m);
+  if (checker_.InCollision(closed, lift_q)) {
+    r.status = MotionStatus::kGoalInCollision;
+    r.reason = "grasp '" + g.name + "': the closed fingers touch " +
+               DescribeContacts(checker_.Contacts(closed, lift_q));
+    return r;
+  }
+  if (!covered) {
+    r.lift = PlanStraightLine(ik_, checker_, holding, params_.lift_direction, lift_q, lift_params);
+  }
+  if (r.lift.status != MotionStatus::kSolved) {
+    r.lift = PlanStraightLine(ik_, checker_, holding, RetreatDirection(), lift_q, lift_params);
+  }
+  if (r.lift.status != MotionStatus::kSolved) {
+    r.status = MotionStatus::kTooShort;
+    r.reason = "the lift after grasp '" + g.name + "' is shorter than its minimum" +
+               ShortBy(r.lift, checker_, holding, lift_q);
+    return r;
+  }
+  r.status = MotionStatus::kSolved;
+  return r;
+}
+
+MotionStatus PickPlacePlanner::CheckGraspLines(const RobotState& current,
+                                               const worldmodel::ObjectModel& object,
+                                               const Grasp& grasp,
+                                               const std::set<std::string>& ignore,
+                                               int max_solutions, std::string* why) const {
+  CollisionQuery move_q;
+  move_q.arm.ignore_objects = ignore;
+  CollisionQuery grasp_q, lift_q;
+  GraspQueries(object, move_q, ignore, &grasp_q, &lift_q);
+  const bool covered = Covered(object);
+  // Only as long as each line must be: the status is the same as for the whole lines.
+  StraightLineParams approach = params_.approach, lift = params_.depart;
+  approach.desired_length_m = approach.min_length_m;
+  lift.desired_length_m = lift.min_length_m;
+  RobotState open = current;
+  open.held.reset();
+  open.gripper_opening_m = worldmodel::kGripperMaxOpening;
+  std::vector<worldmodel::ArmJoints> solutions =
+      FreeSolutions(open, grasp.X_base_tool, grasp_q,
+                    params_.max_ik_solutions + std::max(0, params_.extra_ik_solutions));
+  if (solutions.empty()) {
+    if (why) *why = "grasp '" + grasp.name + "': no collision-free IK solution";
+    return ik_.Solve(current.torso_m, grasp.X_base_tool).empty() ? MotionStatus::kNoIk
+                                                                 : MotionStatus::kGoalInCollision;
+  }
+  if (static_cast<int>(solutions.size()) > max_solutions) solutions.resize(max_solutions);
+  GraspLines lines;
+  for (const auto& q : solutions) {
+    lines = PlanGraspLines(open, object, grasp, q, grasp_q, lift_q, covered, approach, lift);
+    if (lines.status == MotionStatus::kSolved) return lines.status;
+  }
+  if (why) *why = lines.reason;
+  return lines.status;
+}
+
 ArmMotion PickPlacePlanner::PlanPickTier(const RobotState& current,
                                          const worldmodel::ObjectModel& object,
                                          const std::set<std::string>& ignore,
@@ -151,37 +283,9 @@ ArmMotion PickPlacePlanner::PlanPickTier(const RobotState& current,
     m.reason = "the arm's current configuration is in collision";
     return m;
   }
-  // Fingers may touch the object being grasped (DESIGN.md section 3), and the stray stereo points
-  // just above the surface it stands on (they work down there; the surface itself still
-  // collides); the lifted object may leave its support surface and ignores stray stereo points.
-  const std::string support = object.support.empty() ? std::string("table") : object.support;
-  CollisionQuery grasp_q = move_q;
-  grasp_q.arm.ignore_objects = With(ignore, object.id);
-  grasp_q.arm.noise_surface = support;
-  grasp_q.arm.support_band_m = params_.noise_band_m;
-  CollisionQuery lift_q = grasp_q;
-  lift_q.held.ignore_objects = ignore;
-  lift_q.held.support_surface = support;
-  lift_q.held.ignore_stereo_points = true;
-
-  // A fixed solid over the object (a shelf) within the lift's length: the lift goes back and up.
-  bool covered = false;
-  {
-    const worldmodel::OrientedBox& b = object.box;
-    const double length = params_.depart.desired_length_m;
-    Eigen::Isometry3d X = b.pose();
-    X.translation().z() += b.half_extents().z() + 0.5 * length;
-    worldmodel::CollisionExceptions fixed_only;
-    fixed_only.ignore_stereo_points = true;
-    fixed_only.ignore_laser_points = true;
-    for (const auto& o : world_.objects) {
-      if (o.movable) fixed_only.ignore_objects.insert(o.id);
-    }
-    fixed_only.ignore_objects.insert(object.id);
-    const worldmodel::OrientedBox column(
-        X, Eigen::Vector3d(b.half_extents().x(), b.half_extents().y(), 0.5 * length));
-    covered = world_.collision_map.CheckBox(column, fixed_only).has_value();
-  }
+  CollisionQuery grasp_q, lift_q;
+  GraspQueries(object, move_q, ignore, &grasp_q, &lift_q);
+  const bool covered = Covered(object);
   std::vector<Grasp> grasps =
       given != nullptr ? *given : SuggestGrasps(object, world_, params_.grasps);
   if (static_cast<int>(grasps.size()) > params_.max_grasps) grasps.resize(params_.max_grasps);
@@ -192,92 +296,70 @@ ArmMotion PickPlacePlanner::PlanPickTier(const RobotState& current,
   }
   m.status = MotionStatus::kNoIk;
   m.reason = "no grasp of " + object.id + " is reachable";
-  for (const Grasp& g : grasps) {
-    if (deadline.Passed()) {
-      m.status = MotionStatus::kTimedOut;
-      m.reason = "the deadline passed while trying grasps";
-      return m;
-    }
-    RobotState open = current;
-    open.gripper_opening_m = worldmodel::kGripperMaxOpening;
-    const auto solutions = FreeSolutions(open, g.X_base_tool, grasp_q);
-    if (solutions.empty()) {
-      const auto reachable = ik_.Solve(current.torso_m, g.X_base_tool);
-      if (reachable.empty()) {
-        m.log.push_back("grasp '" + g.name + "': no IK");
+  // First each grasp with its IK solutions nearest the arm; only when none of those works, each
+  // with the next extra_ik_solutions (a farther solution of a better grasp makes a longer move).
+  const int first = params_.max_ik_solutions;
+  const int all = first + std::max(0, params_.extra_ik_solutions);
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pass == 1 && all <= first) break;
+    for (const Grasp& g : grasps) {
+      if (deadline.Passed()) {
+        m.status = MotionStatus::kTimedOut;
+        m.reason = "the deadline passed while trying grasps";
+        return m;
+      }
+      RobotState open = current;
+      open.gripper_opening_m = worldmodel::kGripperMaxOpening;
+      const auto solutions = FreeSolutions(open, g.X_base_tool, grasp_q, pass == 0 ? first : all);
+      if (solutions.empty()) {
+        if (pass == 1) continue;
+        const auto reachable = ik_.Solve(current.torso_m, g.X_base_tool);
+        if (reachable.empty()) {
+          m.log.push_back("grasp '" + g.name + "': no IK");
+          continue;
+        }
+        RobotState at = open;
+        at.q = reachable.front();
+        const std::string touches = DescribeContacts(checker_.Contacts(at, grasp_q));
+        m.log.push_back("grasp '" + g.name + "': collides with " + touches);
+        if (m.status != MotionStatus::kGoalInCollision) {
+          m.status = MotionStatus::kGoalInCollision;
+          m.reason =
+              "every reachable grasp collides (grasp '" + g.name + "' touches: " + touches + ")";
+        }
         continue;
       }
-      RobotState at = open;
-      at.q = reachable.front();
-      const std::string touches = DescribeContacts(checker_.Contacts(at, grasp_q));
-      m.log.push_back("grasp '" + g.name + "': collides with " + touches);
-      if (m.status != MotionStatus::kGoalInCollision) {
-        m.status = MotionStatus::kGoalInCollision;
-        m.reason =
-            "every reachable grasp collides (grasp '" + g.name + "' touches: " + touches + ")";
+      for (std::size_t i = pass == 0 ? 0 : static_cast<std::size_t>(first); i < solutions.size();
+           ++i) {
+        GraspLines lines = PlanGraspLines(current, object, g, solutions[i], grasp_q, lift_q,
+                                          covered, params_.approach, params_.depart);
+        if (lines.status != MotionStatus::kSolved) {
+          m.status = lines.status;
+          m.reason = std::move(lines.reason);
+          m.log.push_back(m.reason);
+          continue;
+        }
+        StraightLineResult& approach = lines.approach;
+        StraightLineResult& lift = lines.lift;
+        MoveResult move =
+            PlanMove(checker_, current, approach.path.front(), move_q, params_.move, deadline);
+        if (move.status != MotionStatus::kSolved) {
+          m.status = move.status;
+          m.reason =
+              std::string("the move to grasp '") + g.name + "': " + MotionStatusName(move.status);
+          m.log.push_back(m.reason);
+          if (move.status == MotionStatus::kTimedOut) return m;
+          continue;
+        }
+        m.status = MotionStatus::kSolved;
+        m.reason.clear();
+        m.grasp = g;
+        m.segments = {
+            {"move", move.path, false, 0.0, 1.0},
+            {"approach", approach.path, false, approach.achieved_length_m, approach.fraction},
+            {"lift", lift.path, true, lift.achieved_length_m, lift.fraction}};
+        return m;
       }
-      continue;
-    }
-    for (const auto& q_grasp : solutions) {
-      RobotState at = current;
-      at.q = q_grasp;
-      at.gripper_opening_m = worldmodel::kGripperMaxOpening;
-      StraightLineResult approach =
-          PlanApproach(ik_, checker_, at, ApproachDirection(), grasp_q, params_.approach);
-      if (approach.status != MotionStatus::kSolved) {
-        m.status = MotionStatus::kTooShort;
-        m.reason = "the approach to grasp '" + g.name + "' is shorter than its minimum";
-        m.log.push_back(m.reason);
-        continue;
-      }
-      RobotState holding = at;
-      holding.held = Held(object, g);
-      holding.gripper_opening_m = std::min(g.width_m, worldmodel::kGripperMaxOpening);
-      // Closed on the object, the fingers reach farther forward (lower, when pitched) than open:
-      // they must be clear there too, as setting the object down again will require, with the
-      // margin for an object narrower than perceived.
-      RobotState closed = holding;
-      closed.gripper_opening_m =
-          std::max(0.0, holding.gripper_opening_m - params_.closed_fingers_margin_m);
-      if (checker_.InCollision(closed, lift_q)) {
-        m.status = MotionStatus::kGoalInCollision;
-        m.reason = "grasp '" + g.name + "': the closed fingers touch " +
-                   DescribeContacts(checker_.Contacts(closed, lift_q));
-        m.log.push_back(m.reason);
-        continue;
-      }
-      StraightLineResult lift;
-      if (!covered) {
-        lift = PlanStraightLine(ik_, checker_, holding, params_.lift_direction, lift_q,
-                                params_.depart);
-      }
-      if (lift.status != MotionStatus::kSolved) {
-        lift = PlanStraightLine(ik_, checker_, holding, RetreatDirection(), lift_q, params_.depart);
-      }
-      if (lift.status != MotionStatus::kSolved) {
-        m.status = MotionStatus::kTooShort;
-        m.reason = "the lift after grasp '" + g.name + "' is shorter than its minimum";
-        m.log.push_back(m.reason);
-        continue;
-      }
-      MoveResult move =
-          PlanMove(checker_, current, approach.path.front(), move_q, params_.move, deadline);
-      if (move.status != MotionStatus::kSolved) {
-        m.status = move.status;
-        m.reason =
-            std::string("the move to grasp '") + g.name + "': " + MotionStatusName(move.status);
-        m.log.push_back(m.reason);
-        if (move.status == MotionStatus::kTimedOut) return m;
-        continue;
-      }
-      m.status = MotionStatus::kSolved;
-      m.reason.clear();
-      m.grasp = g;
-      m.segments = {
-          {"move", move.path, false, 0.0, 1.0},
-          {"approach", approach.path, false, approach.achieved_length_m, approach.fraction},
-          {"lift", lift.path, true, lift.achieved_length_m, lift.fraction}};
-      return m;
     }
   }
   return m;
@@ -409,7 +491,8 @@ ArmMotion PickPlacePlanner::PlanPlaceTier(const RobotState& current,
           PlanApproach(ik_, checker_, at, ApproachDirection(), place_q, params_.approach);
       if (approach.status != MotionStatus::kSolved) {
         m.status = MotionStatus::kTooShort;
-        m.reason = "the approach to the placement is shorter than its minimum";
+        m.reason = "the approach to the placement is shorter than its minimum" +
+                   ShortBy(approach, checker_, at, place_q);
         m.log.push_back(m.reason);
         continue;
       }
@@ -420,7 +503,8 @@ ArmMotion PickPlacePlanner::PlanPlaceTier(const RobotState& current,
           PlanStraightLine(ik_, checker_, released, RetreatDirection(), retreat_q, params_.depart);
       if (retreat.status != MotionStatus::kSolved) {
         m.status = MotionStatus::kTooShort;
-        m.reason = "the retreat after the placement is shorter than its minimum";
+        m.reason = "the retreat after the placement is shorter than its minimum" +
+                   ShortBy(retreat, checker_, released, retreat_q);
         m.log.push_back(m.reason);
         continue;
       }
@@ -479,8 +563,9 @@ bool PickPlacePlanner::TouchesPlacedObject(double torso_m, const worldmodel::Arm
 }
 
 std::vector<worldmodel::ArmJoints> PickPlacePlanner::FreeSolutions(
-    const RobotState& like, const Eigen::Isometry3d& X_base_tool,
-    const CollisionQuery& query) const {
+    const RobotState& like, const Eigen::Isometry3d& X_base_tool, const CollisionQuery& query,
+    int limit) const {
+  if (limit < 0) limit = params_.max_ik_solutions;
   std::vector<worldmodel::ArmJoints> all = ik_.Solve(like.torso_m, X_base_tool);
   std::stable_sort(all.begin(), all.end(), [&](const auto& a, const auto& b) {
     return JointDistance(a, like.q) < JointDistance(b, like.q);
@@ -488,7 +573,7 @@ std::vector<worldmodel::ArmJoints> PickPlacePlanner::FreeSolutions(
   std::vector<worldmodel::ArmJoints> out;
   RobotState s = like;
   for (const auto& q : all) {
-    if (static_cast<int>(out.size()) >= params_.max_ik_solutions) break;
+    if (static_cast<int>(out.size()) >= limit) break;
     // Distinct enough from one already kept to be worth a second try.
     bool near = false;
     for (const auto& o : out) near |= JointDistance(o, q) < 0.3;
@@ -539,7 +624,7 @@ std::vector<std::string> PickPlacePlanner::CollidingMovables(const ArmMotion& mo
 
 std::vector<Eigen::Isometry3d> PickPlacePlanner::SuggestPlacements(
     const worldmodel::ObjectModel& object, const worldmodel::Region& region,
-    const std::optional<Eigen::Isometry3d>& X_tool_object) const {
+    const std::optional<Eigen::Isometry3d>& X_tool_object, bool prefer_region_yaw) const {
   // Set down upright, even when it is tilted in the hand now; the box shares the object's frame.
   const Eigen::Isometry3d X_base_object = UprightObjectPose(object);
   const worldmodel::OrientedBox upright(X_base_object, object.box.half_extents());
@@ -600,23 +685,46 @@ std::vector<Eigen::Isometry3d> PickPlacePlanner::SuggestPlacements(
     }
   }
   std::vector<Eigen::Isometry3d> out;
+  std::vector<std::pair<Eigen::Vector2d, double>> taken;
+  // False when the placement was offered already or collides; else adds it.
+  const auto offer = [&](const Eigen::Vector2d& p, double turn) {
+    for (const auto& [q, u] : taken) {
+      if ((q - p).norm() < 1e-9 && std::abs(std::remainder(u - turn, 2 * M_PI)) < 0.02) {
+        return false;
+      }
+    }
+    taken.emplace_back(p, turn);
+    const Eigen::Matrix3d Rz = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    Eigen::Isometry3d X = X_base_object;
+    X.linear() = Rz * X_base_object.linear();
+    const Eigen::Vector3d c = r.pose() * Eigen::Vector3d(p.x(), p.y(), 0.0);
+    X.translation() = Eigen::Vector3d(c.x(), c.y(), floor_z + bottom_to_origin);
+    // Clear of everything but its support: the object's box, moved as the object, lifted 5 mm
+    // and shrunk 2 mm.
+    Eigen::Isometry3d Xb = X;
+    Xb.translation().z() += 0.005;
+    const worldmodel::OrientedBox probe(Xb, (object.box.half_extents().array() - 0.002).max(1e-4));
+    if (world_.collision_map.CheckBox(probe, except)) return false;
+    out.push_back(X);
+    return true;
+  };
+  if (prefer_region_yaw && !object.cylinder) {
+    // The space's own frame is the object's box frame where the generator set it: its yaw, not
+    // only up to a quarter turn (the gripper's way in depends on which face it takes). Up to half
+    // the placements keep it; the usual ones follow.
+    const double region_turn =
+        std::remainder(worldmodel::YawOf(r.pose()) - worldmodel::YawOf(upright.pose()), 2 * M_PI);
+    const int first = (params_.max_placements + 1) / 2;
+    int kept = 0;
+    for (const auto& p : uv) {
+      if (kept >= first) break;
+      if (offer(p, region_turn)) ++kept;
+    }
+  }
   for (const auto& p : uv) {
     for (const double turn : turns) {
-      const Eigen::Matrix3d Rz =
-          Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-      Eigen::Isometry3d X = X_base_object;
-      X.linear() = Rz * X_base_object.linear();
-      const Eigen::Vector3d c = r.pose() * Eigen::Vector3d(p.x(), p.y(), 0.0);
-      X.translation() = Eigen::Vector3d(c.x(), c.y(), floor_z + bottom_to_origin);
-      // Clear of everything but its support: the object's box, moved as the object, lifted 5 mm
-      // and shrunk 2 mm.
-      Eigen::Isometry3d Xb = X;
-      Xb.translation().z() += 0.005;
-      const worldmodel::OrientedBox probe(Xb,
-                                          (object.box.half_extents().array() - 0.002).max(1e-4));
-      if (world_.collision_map.CheckBox(probe, except)) continue;
-      out.push_back(X);
       if (static_cast<int>(out.size()) >= params_.max_placements) return out;
+      offer(p, turn);
     }
   }
   return out;

@@ -34,6 +34,10 @@ struct PickPlaceParams {
   int max_grasps = 48;  ///< grasps tried per tier, best first
   /// Collision-free IK solutions tried per grasp or placement, nearest the current arm first.
   int max_ik_solutions = 3;
+  /// A pick none of whose grasps works with those tries each grasp again with this many more
+  /// (farther) solutions: at the edge of reach the nearest ones' approaches can all switch IK
+  /// branch (trial run 137 of seed 1: the box's re-pick after it was put back).
+  int extra_ik_solutions = 3;
   int max_placements = 12;  ///< placement candidates sampled in a region
   /// Grasping and setting down, the fingers ignore stereo and laser cells this close above the
   /// support surface (the table still collides): stray stereo points reach 2.5 cm above a table
@@ -131,9 +135,24 @@ class PickPlacePlanner {
   /// also the object turned so that the gripper points from the shoulder towards the region, when
   /// held as it is it points more than reach_turn_min_rad away from that (the wrist turned on a
   /// move that stopped part-way: no placement with the object's yaw as it is has IK).
+  /// With `prefer_region_yaw`, a box is first offered at the region's yaw, its box frame on the
+  /// region's, at the positions nearest the centre (up to half of max_placements), then as
+  /// usual: a parking space is made for the object at a yaw and checked there for the grasps
+  /// that fetch it again; turned, it may have none. Round objects are offered as usual.
   std::vector<Eigen::Isometry3d> SuggestPlacements(
       const worldmodel::ObjectModel& object, const worldmodel::Region& region,
-      const std::optional<Eigen::Isometry3d>& X_tool_object = std::nullopt) const;
+      const std::optional<Eigen::Isometry3d>& X_tool_object = std::nullopt,
+      bool prefer_region_yaw = false) const;
+
+  /// The straight parts of a pick of `object` (as given: it may stand elsewhere than in the world
+  /// model) in `grasp`, from `current`'s torso (its joints seed the IK; its hand is taken empty):
+  /// a collision-free grasp configuration (of the first `max_solutions`), an approach, the
+  /// fingers closed, a lift, each as PlanPick checks them and at its minimum length; objects in
+  /// `ignore` aside. The free-space move is not planned. kSolved, or the first failure's status
+  /// with its reason in `why`. For parking: a spot the object can be fetched from again.
+  MotionStatus CheckGraspLines(const RobotState& current, const worldmodel::ObjectModel& object,
+                               const Grasp& grasp, const std::set<std::string>& ignore,
+                               int max_solutions = 2, std::string* why = nullptr) const;
 
   /// The held object of a grasp of `object`.
   static HeldObject Held(const worldmodel::ObjectModel& object, const Grasp& grasp);
@@ -144,6 +163,24 @@ class PickPlacePlanner {
   const PickPlaceParams& params() const { return params_; }
 
  private:
+  /// The queries of a pick's grasp and approach, and of its lift (the held object off its
+  /// support), from the move's query and the objects it may pass through.
+  void GraspQueries(const worldmodel::ObjectModel& object, const CollisionQuery& move_q,
+                    const std::set<std::string>& ignore, CollisionQuery* grasp_q,
+                    CollisionQuery* lift_q) const;
+  /// True when a fixed solid (a shelf) lies over the object within the lift's length.
+  bool Covered(const worldmodel::ObjectModel& object) const;
+  /// A pick's approach, closed fingers and lift from the grasp configuration q_grasp.
+  struct GraspLines {
+    MotionStatus status = MotionStatus::kTooShort;
+    std::string reason;
+    StraightLineResult approach, lift;
+  };
+  GraspLines PlanGraspLines(const RobotState& current, const worldmodel::ObjectModel& object,
+                            const Grasp& g, const worldmodel::ArmJoints& q_grasp,
+                            const CollisionQuery& grasp_q, const CollisionQuery& lift_q,
+                            bool covered, const StraightLineParams& approach_params,
+                            const StraightLineParams& lift_params) const;
   ArmMotion PlanPickTier(const RobotState& current, const worldmodel::ObjectModel& object,
                          const std::set<std::string>& ignore, const Deadline& deadline,
                          const std::vector<Grasp>* grasps = nullptr) const;
@@ -156,9 +193,12 @@ class PickPlacePlanner {
   /// True when the open gripper's spheres at q touch `placed` (an object just set down).
   bool TouchesPlacedObject(double torso_m, const worldmodel::ArmJoints& q,
                            const worldmodel::Shape& placed) const;
+  /// Up to `limit` (max_ik_solutions when negative) distinct collision-free IK solutions, nearest
+  /// `like` first.
   std::vector<worldmodel::ArmJoints> FreeSolutions(const RobotState& like,
                                                    const Eigen::Isometry3d& X_base_tool,
-                                                   const CollisionQuery& query) const;
+                                                   const CollisionQuery& query,
+                                                   int limit = -1) const;
   std::vector<std::string> CollidingMovables(const ArmMotion& motion, const RobotState& current,
                                              const std::string& handled) const;
 

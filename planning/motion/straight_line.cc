@@ -37,14 +37,29 @@ StraightLineResult PlanStraightLine(const RightArmIk& ik, const CollisionChecker
     Eigen::Isometry3d X = X_start;
     X.translation() += length * dir;
     const auto q = ik.SolveNearest(from.torso_m, X, r.path.back());
-    if (!q) break;
+    if (!q) {
+      r.stopped_by = "no IK";
+      break;
+    }
     bool jump = false;
     for (int j = 0; j < 7; ++j)
       jump |= std::abs((*q)[j] - r.path.back()[j]) > params.max_joint_jump_rad;
-    if (jump) break;
+    if (jump) {
+      r.stopped_by = "an IK branch switch";
+      r.blocked_at = *q;
+      break;
+    }
     s.q = *q;
-    if (checker.InCollision(s, query)) break;
-    if (!PathIsValid(checker, from, {r.path.back(), *q}, query, params.check_resolution_m)) break;
+    if (checker.InCollision(s, query)) {
+      r.stopped_by = "a collision";
+      r.blocked_at = *q;
+      break;
+    }
+    if (!PathIsValid(checker, from, {r.path.back(), *q}, query, params.check_resolution_m)) {
+      r.stopped_by = "a collision between steps";
+      r.blocked_at = *q;
+      break;
+    }
     r.path.push_back(*q);
     r.achieved_length_m = length;
   }

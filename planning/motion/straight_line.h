@@ -1,5 +1,8 @@
 #pragma once
 
+#include <optional>
+#include <string>
+
 #include <Eigen/Core>
 
 #include "planning/motion/collision_checker.h"
@@ -31,6 +34,11 @@ struct StraightLineResult {
   ArmPath path;  ///< in execution order
   double achieved_length_m = 0.0;
   double fraction = 0.0;  ///< achieved / desired, reported, never silently truncated
+  /// Why the line stopped short of desired_length_m ("no IK", "an IK branch switch", "a
+  /// collision", "a collision between steps"); empty when it went the whole way.
+  std::string stopped_by;
+  /// The configuration of the first step that failed, when it had one (a jump or a collision).
+  std::optional<worldmodel::ArmJoints> blocked_at;
 };
 
 /// Moves the tool frame from the configuration `from` (the torso, gripper and held object of

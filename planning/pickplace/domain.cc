@@ -422,12 +422,18 @@ Suggestor GraspSuggestor(const std::shared_ptr<Context>& ctx, std::string object
   return s;
 }
 
-// Where `model` may be set down in `target` (only wholly inside it, under strict_in).
+// Where `model` may be set down in `target` (only wholly inside it, under strict_in). In a
+// parking space of the generator's (a parking region the world does not name) a box is tried at
+// the space's yaw first: the generator checked its fresh grasps at that yaw.
 std::vector<Eigen::Isometry3d> PlacementsInto(
-    const Context& ctx, const motion::PickPlacePlanner& planner,
+    const Context& ctx, const PickPlaceWorld& world, const motion::PickPlacePlanner& planner,
     const worldmodel::ObjectModel& model, const worldmodel::Region& target,
     const std::optional<Eigen::Isometry3d>& X_tool_object = std::nullopt) {
-  std::vector<Eigen::Isometry3d> targets = planner.SuggestPlacements(model, target, X_tool_object);
+  const bool parking_space = ctx.params.park_at_checked_yaw &&
+                             target.kind == worldmodel::RegionKind::kParking &&
+                             world.FindRegion(target.name) == nullptr;
+  std::vector<Eigen::Isometry3d> targets =
+      planner.SuggestPlacements(model, target, X_tool_object, parking_space);
   if (ctx.params.strict_in) {
     targets.erase(std::remove_if(targets.begin(), targets.end(),
                                  [&](const Eigen::Isometry3d& X) {
@@ -455,7 +461,7 @@ motion::ArmMotion PlaceAfterPick(Context& ctx, const PickPlaceWorld& world,
         after.q = pick.segments.back().path.back();
         after.held = motion::PickPlacePlanner::Held(model, *pick.grasp);
         after.gripper_opening_m = std::min(pick.grasp->width_m, worldmodel::kGripperMaxOpening);
-        return planner.PlanPlace(after, PlacementsInto(ctx, planner, model, target),
+        return planner.PlanPlace(after, PlacementsInto(ctx, world, planner, model, target),
                                  SupportUnder(world, target), {},
                                  motion::Deadline::In(ctx.params.motion_time_limit_s));
       });
@@ -521,7 +527,7 @@ motion::ArmMotion PlaceMotionInto(Context& ctx, const PickPlaceWorld& world,
   return Memoised(ctx, world, key, "place " + object + " in " + target.name, [&] {
     const motion::PickPlacePlanner& planner = PlannerOf(world, ctx);
     const std::vector<Eigen::Isometry3d> targets =
-        PlacementsInto(ctx, planner, *HeldObjectModel(world), target,
+        PlacementsInto(ctx, world, planner, *HeldObjectModel(world), target,
                        worldmodel::PoseOf(world.robot().arm.held->shape_tool));
     return FromHere(world, planner, [&](const motion::RobotState& from) {
       return planner.PlanPlace(from, targets, SupportUnder(world, target), protect,

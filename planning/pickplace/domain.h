@@ -62,6 +62,12 @@ struct DomainParams {
   /// An object parked on its way to a region (the goal's ClearX(R, {X})) is parked only where a
   /// forward grasp that fits R reaches it (ParkingSpaceGenerator::RequireFittingGrasp).
   bool parking_needs_fitting_grasp = true;
+  /// A box set down in a parking space the generator made is tried at the space's own yaw first
+  /// (SuggestPlacements' prefer_region_yaw), before the placements turned by
+  /// PickPlaceParams::placement_turns_rad: the generator checked the fresh grasps that fetch it
+  /// at that yaw (a put-back turned by 0.25 rad left a box at the edge of reach with no grasp
+  /// that fits under the shelf).
+  bool park_at_checked_yaw = true;
   /// A pick whose goal asks for HoldingFor(X, R) is offered only when a place into R (movable
   /// objects aside) can follow it from the end of its lift: HoldingFor's own check, made before
   /// the pick rather than after it.

@@ -363,67 +363,88 @@ std::optional<worldmodel::Region> ParkingSpaceGenerator::PassesAt(const Spot& sp
     ++why.unreachable;
     return std::nullopt;
   }
-  const motion::PickPlacePlanner& planner = world_.planner();
   const auto& arm = world_.robot().arm;
+  // Held: the held grasp carried to the spot must reach it (to set the object down).
+  if (held) {
+    const Eigen::Isometry3d X_object_tool =
+        motion::ObjectPose(object_).inverse() * worldmodel::RightArmToolPose(arm.torso_m, arm.q);
+    if (!ReachesToolPose(world_, X * X_object_tool, ignore, params_)) {
+      ++why.unreachable;
+      return std::nullopt;
+    }
+  }
+  // A fresh forward grasp there (to pick it up again, when held: a held grasp that sets it down
+  // beside a wall can leave no fresh grasp that reaches it).
+  bool no_fitting = false;
+  if (FetchableAt(world_, moved, tool_yaw_now_ + turn, ignore, params_, fit_, &no_fitting)) {
+    return region;
+  }
+  if (no_fitting) {
+    ++why.no_fitting_grasp;
+  } else {
+    ++why.unreachable;
+  }
+  return std::nullopt;
+}
+
+bool ReachesToolPose(const PickPlaceWorld& world, const Eigen::Isometry3d& X_tool,
+                     const std::set<std::string>& ignore, const ParkingParams& params) {
+  const motion::PickPlacePlanner& planner = world.planner();
+  const auto& arm = world.robot().arm;
   motion::CollisionQuery query;
   query.arm.ignore_objects = ignore;
   query.arm.ignore_stereo_points = true;
   motion::RobotState state = arm;
   state.held.reset();
   state.gripper_opening_m = worldmodel::kGripperMaxOpening;
-  const double back = world_.motion_params().approach.min_length_m;
   // A free IK solution at the tool pose and one at the start of its approach.
-  const auto reaches = [&](const Eigen::Isometry3d& X_tool) {
-    Eigen::Isometry3d X_pre = X_tool;
-    X_pre.translation() -= back * motion::ApproachDirection();
-    if (!planner.ik().SolveNearest(state.torso_m, X_pre, arm.q)) return false;
-    int solutions = 0;
-    for (const auto& q : planner.ik().Solve(state.torso_m, X_tool)) {
-      if (solutions++ >= params_.reach_ik_solutions) break;
-      state.q = q;
-      if (!planner.checker().InCollision(state, query)) return true;
-    }
-    return false;
-  };
-  // Held: the held grasp carried to the spot must reach it (to set the object down).
-  if (held) {
-    const Eigen::Isometry3d X_object_tool =
-        motion::ObjectPose(object_).inverse() * worldmodel::RightArmToolPose(arm.torso_m, arm.q);
-    if (!reaches(X * X_object_tool)) {
-      ++why.unreachable;
-      return std::nullopt;
-    }
+  Eigen::Isometry3d X_pre = X_tool;
+  X_pre.translation() -= world.motion_params().approach.min_length_m * motion::ApproachDirection();
+  if (!planner.ik().SolveNearest(state.torso_m, X_pre, arm.q)) return false;
+  int solutions = 0;
+  for (const auto& q : planner.ik().Solve(state.torso_m, X_tool)) {
+    if (solutions++ >= params.reach_ik_solutions) break;
+    state.q = q;
+    if (!planner.checker().InCollision(state, query)) return true;
   }
-  // The forward grasps of the object there (to pick it up again, when held: a held grasp that
-  // sets it down beside a wall can leave no fresh grasp that reaches it), those whose yaw is
-  // nearest the tool's yaw after the turn first; with a fit required, only those that fit where
-  // the object goes next.
+  return false;
+}
+
+bool FetchableAt(const PickPlaceWorld& world, const worldmodel::ObjectModel& moved, double tool_yaw,
+                 const std::set<std::string>& ignore, const ParkingParams& params,
+                 const ParkingSpaceGenerator::GraspFit& fit, bool* no_fitting) {
+  // The forward grasps of the object there, those whose yaw is nearest tool_yaw first; with a fit
+  // required, only those that fit where the object goes next.
   std::vector<motion::Grasp> grasps =
-      motion::SuggestGrasps(moved, world_.model(), world_.motion_params().grasps);
+      motion::SuggestGrasps(moved, world.model(), world.motion_params().grasps);
   grasps.erase(std::remove_if(grasps.begin(), grasps.end(),
                               [](const motion::Grasp& g) { return g.name.rfind("forward", 0); }),
                grasps.end());
-  const double want = tool_yaw_now_ + turn;
-  const auto off = [want](const motion::Grasp& g) {
-    return std::abs(std::remainder(worldmodel::YawOf(g.X_base_tool) - want, 2 * M_PI));
+  const auto off = [tool_yaw](const motion::Grasp& g) {
+    return std::abs(std::remainder(worldmodel::YawOf(g.X_base_tool) - tool_yaw, 2 * M_PI));
   };
   std::stable_sort(grasps.begin(), grasps.end(),
                    [&](const motion::Grasp& a, const motion::Grasp& b) {
                      return off(a) + 0.1 * a.cost < off(b) + 0.1 * b.cost;
                    });
+  motion::RobotState fetching = world.robot().arm;
+  fetching.held.reset();
   int tried = 0;
   for (const auto& g : grasps) {
-    if (tried >= params_.reach_grasps) break;
-    if (fit_ && !fit_(moved, g)) continue;
+    if (tried >= params.reach_grasps) break;
+    if (fit && !fit(moved, g)) continue;
     ++tried;
-    if (reaches(g.X_base_tool)) return region;
+    if (!ReachesToolPose(world, g.X_base_tool, ignore, params)) continue;
+    // The pick's own straight lines, as it will plan them (at the edge of reach an approach can
+    // switch IK branch, closed fingers can touch the table, stray stereo points can be in the way).
+    if (!params.check_grasp_lines ||
+        world.planner().CheckGraspLines(fetching, moved, g, ignore, params.grasp_line_solutions) ==
+            motion::MotionStatus::kSolved) {
+      return true;
+    }
   }
-  if (fit_ && tried == 0) {
-    ++why.no_fitting_grasp;
-  } else {
-    ++why.unreachable;
-  }
-  return std::nullopt;
+  if (no_fitting) *no_fitting = fit && tried == 0;
+  return false;
 }
 
 std::vector<worldmodel::Region> SuggestParkingSpaces(

@@ -5,6 +5,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -45,8 +46,16 @@ struct ParkingParams {
   double sight_step_m = 0.01;
   double sight_near_m = 0.03;
   /// Forward grasps of the object at the spot tried for reachability, and IK solutions of each.
-  int reach_grasps = 3;
+  int reach_grasps = 6;
   int reach_ik_solutions = 8;
+  /// A fresh grasp that reaches the spot must also have the pick's straight lines there
+  /// (PickPlacePlanner::CheckGraspLines: a collision-free grasp configuration among the first
+  /// grasp_line_solutions, the approach, the closed fingers, the lift, each at its minimum
+  /// length; stereo points and the other movable objects count, as for the pick). Trial runs of
+  /// the swap parked the box at the edge of reach where only the IK test passed: its approach
+  /// switched IK branch, or its closed fingers touched the table.
+  bool check_grasp_lines = true;
+  int grasp_line_solutions = 3;
   /// Spots farther than this from the right shoulder are out of reach (pan axis to tool frame
   /// 1.001 m, less the grasp's depth into the object).
   double max_reach_m = 0.95;
@@ -84,8 +93,9 @@ struct ParkingParams {
 ///   by their swept volume);
 /// - the camera sees (require_line_of_sight);
 /// - the right arm reaches: one of the first `reach_grasps` forward grasps of the object there has
-///   a collision-free IK solution, and so has the start of its approach (for a held object, its
-///   held grasp as well: it is set down in that and picked up again in a fresh one).
+///   a collision-free IK solution, and so has the start of its approach, and (check_grasp_lines)
+///   the pick's straight lines there work (for a held object, its held grasp as well: it is set
+///   down in that and picked up again in a fresh one).
 /// First `first` (e.g. where the held object was picked from) when it passes, then the world's
 /// parking regions (at their centres) and the sampled spots, farthest from the other movable
 /// objects first (up to spread_cap_m), and among equals the regions, then the spots nearest them
@@ -161,6 +171,22 @@ class ParkingSpaceGenerator {
   int examined_ = 0;
   mutable Rejections rejected_;
 };
+
+/// True when the right arm, its hand empty, has a collision-free IK solution at `X_tool` (of the
+/// first params.reach_ik_solutions; stereo points and the objects in `ignore` aside) and one at
+/// the start of an approach of minimum length to it: the parking generator's cheap reach test.
+bool ReachesToolPose(const PickPlaceWorld& world, const Eigen::Isometry3d& X_tool,
+                     const std::set<std::string>& ignore, const ParkingParams& params);
+
+/// True when `moved` (the object where it would stand) can be picked up again there: of its
+/// forward grasps, nearest `tool_yaw` first and only those `fit` accepts (when set), one of the
+/// first params.reach_grasps passes ReachesToolPose and (params.check_grasp_lines) the pick's
+/// straight lines (PickPlacePlanner::CheckGraspLines); objects in `ignore` aside. The parking
+/// generator's test for a spot, and the domain's for where a box is set down in one.
+/// `no_fitting` (optional) is set when `fit` accepted none of the grasps.
+bool FetchableAt(const PickPlaceWorld& world, const worldmodel::ObjectModel& moved, double tool_yaw,
+                 const std::set<std::string>& ignore, const ParkingParams& params,
+                 const ParkingSpaceGenerator::GraspFit& fit, bool* no_fitting = nullptr);
 
 /// Up to params.max_candidates parking spaces, in ParkingSpaceGenerator's order.
 std::vector<worldmodel::Region> SuggestParkingSpaces(

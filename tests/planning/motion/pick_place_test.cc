@@ -219,6 +219,13 @@ TEST(StraightLineTest, TheToolFollowsTheLineAndReportsWhatItAchieved) {
   EXPECT_EQ(down.status, MotionStatus::kTooShort);
   EXPECT_LT(down.achieved_length_m, 0.05);
   EXPECT_NEAR(down.fraction, down.achieved_length_m / 0.2, 1e-12);
+  // ... and says why it stopped, at which configuration.
+  EXPECT_EQ(down.stopped_by, "a collision");
+  ASSERT_TRUE(down.blocked_at);
+  RobotState blocked{0.02, *down.blocked_at, 0.09, std::nullopt};
+  EXPECT_TRUE(checker.InCollision(blocked, {}));
+  EXPECT_TRUE(r.stopped_by.empty());
+  EXPECT_FALSE(r.blocked_at);
   // The approach is solved backwards and ends where it was asked to.
   const StraightLineResult a = PlanApproach(ik, checker, from, ApproachDirection(), {});
   ASSERT_EQ(a.status, MotionStatus::kSolved);
@@ -325,6 +332,48 @@ TEST(PickPlaceTest, TheCanBehindTheBoxNeedsTierTwoAndNamesTheBox) {
   EXPECT_EQ(p.tier, SuggestionTier::kAnyMovable);
   EXPECT_EQ(p.colliding_objects, std::vector<std::string>{"thing1"});
   EXPECT_THROW(planner.PlanPick(w.Start(), "nothing"), std::invalid_argument);
+}
+
+// CheckGraspLines answers for a pick's straight lines as PlanPick finds them, without the move:
+// the can deep under the shelf, behind the box. Its steep forward grasp's approach runs into the
+// shelf (named in the reason); a flat one works once the box may be passed through, as in tier 2
+// of the pick, and not while it counts. The can moved out onto the open table works in its
+// steep grasp.
+TEST(PickPlaceTest, CheckGraspLinesAnswersForThePicksStraightLines) {
+  const SwapWorld& w = Swap();
+  const PickPlacePlanner planner(w.world);
+  const worldmodel::ObjectModel& can = *w.world.FindObject("thing0");
+  const auto grasps = SuggestGrasps(can, w.world);
+  const auto named = [&](const std::string& name) -> const Grasp& {
+    for (const auto& g : grasps) {
+      if (g.name == name) return g;
+    }
+    throw std::runtime_error("no grasp " + name);
+  };
+  std::string why;
+  EXPECT_EQ(planner.CheckGraspLines(w.Start(), can, named("forward"), {"thing1"}, 2, &why),
+            MotionStatus::kTooShort);
+  EXPECT_NE(why.find("approach"), std::string::npos) << why;
+  EXPECT_NE(why.find("cabinet_shelf0"), std::string::npos) << why;
+  const Grasp& flat = named("forward pitch0.15");
+  EXPECT_EQ(planner.CheckGraspLines(w.Start(), can, flat, {"thing1"}, 2, &why),
+            MotionStatus::kSolved)
+      << why;
+  const ArmMotion pick = planner.PlanPickWithGrasps(w.Start(), "thing0", {flat});
+  ASSERT_EQ(pick.status, MotionStatus::kSolved) << pick.reason;
+  EXPECT_EQ(pick.tier, SuggestionTier::kUnprotectedMovables);
+  EXPECT_NE(planner.CheckGraspLines(w.Start(), can, flat, {}, 2, &why), MotionStatus::kSolved);
+  // On the open table, at park_b.
+  Eigen::Isometry3d X = can.cylinder->pose();
+  X.translation().head<2>() = w.Region("park_b").box.center().head<2>();
+  worldmodel::ObjectModel moved = can;
+  moved.cylinder = can.cylinder->TransformedBy(X * can.cylinder->pose().inverse());
+  moved.box = can.box.TransformedBy(X * can.cylinder->pose().inverse());
+  const auto there = SuggestGrasps(moved, w.world);
+  ASSERT_FALSE(there.empty());
+  EXPECT_EQ(planner.CheckGraspLines(w.Start(), moved, there.front(), {}, 2, &why),
+            MotionStatus::kSolved)
+      << why;
 }
 
 TEST(PickPlaceTest, PlaceTheBoxInAParkingSpace) {
@@ -440,6 +489,54 @@ TEST(PickPlaceTest, AWristTurnedOnTheWayGetsPlacementsTurnedBackTowardsTheRegion
   const auto plain = planner.SuggestPlacements(box, park);
   ASSERT_EQ(as_picked.size(), plain.size());
   for (std::size_t i = 0; i < plain.size(); ++i) EXPECT_TRUE(as_picked[i].isApprox(plain[i]));
+}
+
+// A parking space is made for the object at one yaw, and checked there for the grasps that fetch
+// it again; a box set down in it turned by 0.25 rad had none that fit under the shelf (trial run
+// 89 of seed 1). With prefer_region_yaw the first half of the placements keep the space's yaw
+// (its box frame, not only up to a quarter turn), and the usual ones follow; without it the box
+// as it stands comes first.
+TEST(PickPlaceTest, APlacementInAParkingSpaceKeepsTheSpacesYawFirst) {
+  const SwapWorld& w = Swap();
+  const PickPlacePlanner planner(w.world);
+  const worldmodel::ObjectModel& box = *w.world.FindObject("thing1");
+  const worldmodel::Region& park_a = w.Region("park_a");
+  const auto space_at = [&](double yaw) {
+    Eigen::Isometry3d X = park_a.box.pose();
+    X.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    return worldmodel::Region{
+        "table(720,-530):thing1", worldmodel::RegionKind::kParking,
+        worldmodel::OrientedBox(X, box.box.half_extents() + Eigen::Vector3d::Constant(0.005))};
+  };
+  const auto off = [](const Eigen::Isometry3d& placed, double yaw) {
+    return std::abs(std::remainder(worldmodel::YawOf(placed) - yaw, 2 * M_PI));
+  };
+  const int half = (planner.params().max_placements + 1) / 2;
+  for (const double yaw : {0.4, 1.4}) {  // 1.4: a quarter turn from -0.17, which is not it
+    SCOPED_TRACE(yaw);
+    const worldmodel::Region space = space_at(yaw);
+    const auto preferred = planner.SuggestPlacements(box, space, std::nullopt, true);
+    ASSERT_EQ(static_cast<int>(preferred.size()), planner.params().max_placements);
+    for (int i = 0; i < half; ++i) EXPECT_LT(off(preferred[i], yaw), 1e-6) << i;
+    // The usual ones follow: the box as it stands (yaw 0) among them.
+    bool as_it_stands = false;
+    for (std::size_t i = half; i < preferred.size(); ++i) {
+      as_it_stands = as_it_stands || off(preferred[i], 0.0) < 1e-6;
+    }
+    EXPECT_TRUE(as_it_stands);
+    // Without the preference the box as it stands comes first.
+    const auto usual = planner.SuggestPlacements(box, space);
+    ASSERT_FALSE(usual.empty());
+    EXPECT_LT(off(usual.front(), 0.0), 1e-6);
+  }
+  // A round object is offered as usual: its yaw changes nothing but the grasp.
+  const worldmodel::ObjectModel& can = *w.world.FindObject("thing0");
+  const auto can_preferred = planner.SuggestPlacements(can, space_at(0.4), std::nullopt, true);
+  const auto can_usual = planner.SuggestPlacements(can, space_at(0.4));
+  ASSERT_EQ(can_preferred.size(), can_usual.size());
+  for (std::size_t i = 0; i < can_usual.size(); ++i) {
+    EXPECT_TRUE(can_preferred[i].isApprox(can_usual[i]));
+  }
 }
 
 // Closed on an object narrower than perceived, pitched fingers reach below its bottom: setting it

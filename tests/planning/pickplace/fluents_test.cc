@@ -208,16 +208,42 @@ TEST(FluentsTest, AStaleMoveCountsOnlyWhatItWasPlannedThroughWhereItStands) {
   const motion::ArmMotion pick = w->planner().PlanPick(w->robot().arm, "thing1");
   ASSERT_EQ(pick.status, motion::MotionStatus::kSolved) << pick.reason;
   ASSERT_EQ(pick.segments.front().name, "move");
-  // A box where the gripper is half way along the free-space move.
   const auto& move = pick.segments.front().path;
-  ASSERT_GE(move.size(), 2u);
-  // Returns a vector, not a block of the temporary pose.
-  const auto tool_at = [&](double t) -> Eigen::Vector3d {
-    return worldmodel::RightArmToolPose(w->robot().arm.torso_m,
-                                        motion::Interpolate(move.front(), move.back(), t))
-        .translation();
-  };
-  const Eigen::Vector3d mid = tool_at(0.5);
+  ASSERT_EQ(move.size(), 2u);  // a straight joint-space move (nothing in its way)
+  // Obstacles go where an arm sphere passes during the move, at least 8 cm clear of every arm
+  // sphere along the pick's straight lines (a box there, 7.5 cm across at most, is in the move's
+  // way only): the clearest such point, and another at least 3 cm from it.
+  const double torso = w->robot().arm.torso_m;
+  std::vector<worldmodel::RobotSphere> on_lines;
+  for (const auto& segment : pick.segments) {
+    if (segment.name == "move") continue;
+    for (const auto& q : segment.path) {
+      for (const auto& sphere : worldmodel::RightArmSpheres(torso, q)) on_lines.push_back(sphere);
+    }
+  }
+  std::vector<std::pair<double, Eigen::Vector3d>> on_move;  // (clearance, point)
+  for (int k = 0; k <= 20; ++k) {
+    const auto q = motion::Interpolate(move.front(), move.back(), 0.05 * k);
+    for (const auto& sphere : worldmodel::RightArmSpheres(torso, q)) {
+      double clear = 1e9;
+      for (const auto& l : on_lines) {
+        clear = std::min(clear, (l.centre - sphere.centre).norm() - l.radius_m);
+      }
+      if (clear >= 0.08) on_move.emplace_back(clear, sphere.centre);
+    }
+  }
+  std::sort(on_move.begin(), on_move.end(),
+            [](const auto& a, const auto& b) { return a.first > b.first; });
+  ASSERT_FALSE(on_move.empty());
+  const Eigen::Vector3d mid = on_move.front().second;
+  std::optional<Eigen::Vector3d> elsewhere;
+  for (const auto& [clear, p] : on_move) {
+    if ((p - mid).norm() >= 0.03) {
+      elsewhere = p;
+      break;
+    }
+  }
+  ASSERT_TRUE(elsewhere);
   const auto with_obstacle_at = [&](const Eigen::Vector3d& p) {
     auto s = scene;
     worldmodel::SceneObject o = s.objects.back();
@@ -254,9 +280,7 @@ TEST(FluentsTest, AStaleMoveCountsOnlyWhatItWasPlannedThroughWhereItStands) {
     ASSERT_EQ(volume->move_through.count("thing2"), 1u);
     const Zone zone = Zone::Swept(volume);
     EXPECT_TRUE(Overlaps("thing2", zone).Holds(*MakeWorld(in_the_way, {}, moved)));
-    const Eigen::Vector3d elsewhere = tool_at(0.25);
-    ASSERT_GE((elsewhere - mid).norm(), 0.03);
-    const auto shifted = with_obstacle_at(elsewhere);
+    const auto shifted = with_obstacle_at(*elsewhere);
     EXPECT_TRUE(Overlaps("thing2", zone).Holds(*MakeWorld(shifted)));
     EXPECT_FALSE(Overlaps("thing2", zone).Holds(*MakeWorld(shifted, {}, moved)));
   }

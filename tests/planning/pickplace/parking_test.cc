@@ -264,5 +264,42 @@ TEST(ParkingTest, RequireFittingGraspKeepsOnlySpotsReachedByAFittingGrasp) {
   EXPECT_GT(offered, 0);
 }
 
+// At the edge of what the IK test accepts a pick can still fail on its straight lines: the box
+// put back at (0.72, -0.60) has IK for its two forward grasps nearest straight ahead, but each
+// one's approach switches IK branch after 2 cm. With the pick's lines checked
+// (check_grasp_lines) that spot is turned down for those two grasps; every space offered has a
+// fresh grasp whose lines work.
+TEST(ParkingTest, ASpotIsFetchableOnlyWhereThePicksStraightLinesWork) {
+  const auto w = MakeWorld(SwapScene());
+  const worldmodel::ObjectModel& box = *w->model().FindObject("thing1");
+  Eigen::Isometry3d from = motion::ObjectPose(box);
+  from.translation() = Eigen::Vector3d(0.72, -0.60, 0.0);
+  from.translation().z() = w->model().table->height_m + box.box.half_extents().z();
+  ParkingParams params;
+  params.reach_grasps = 2;
+  params.check_grasp_lines = false;
+  const auto ik_only = SuggestParkingSpaces(*w, box, {}, params, from);
+  ASSERT_FALSE(ik_only.empty());
+  EXPECT_EQ(ik_only.front().name, "from(720,-600):thing1");
+  params.check_grasp_lines = true;
+  const auto lines = SuggestParkingSpaces(*w, box, {}, params, from);
+  ASSERT_FALSE(lines.empty());
+  EXPECT_NE(lines.front().name, "from(720,-600):thing1");
+  for (const auto& space : lines) {
+    Eigen::Isometry3d X = motion::ObjectPose(box);
+    X.linear() = space.box.pose().linear();
+    X.translation() = space.box.center();
+    X.translation().z() = w->model().table->height_m + box.box.half_extents().z();
+    const worldmodel::ObjectModel there = MovedObject(box, X);
+    bool fetchable = false;
+    for (const auto& g : motion::SuggestGrasps(there, w->model())) {
+      if (g.name.rfind("forward", 0) != 0) continue;
+      fetchable = fetchable || w->planner().CheckGraspLines(w->robot().arm, there, g, {"thing1"}) ==
+                                   motion::MotionStatus::kSolved;
+    }
+    EXPECT_TRUE(fetchable) << space.name;
+  }
+}
+
 }  // namespace
 }  // namespace pickplace::planning::pickplace
