@@ -301,5 +301,37 @@ TEST(ParkingTest, ASpotIsFetchableOnlyWhereThePicksStraightLinesWork) {
   }
 }
 
+// At the same spot the box's grasp 'forward+1.5cm' has IK, but the approach from each of its three
+// IK solutions nearest the arm switches IK branch; a pick tries each grasp again with farther
+// solutions (extra_ik_solutions), and one of those works.
+TEST(ParkingTest, APickTriesFartherIkSolutionsWhenTheNearestFail) {
+  auto scene = SwapScene();
+  for (auto& o : scene.objects) {
+    if (o.id != "thing1") continue;
+    Eigen::Isometry3d X = worldmodel::PoseOf(o.shape);
+    X.translation().head<2>() = Eigen::Vector2d(0.72, -0.60);
+    o.shape = worldmodel::WithPose(o.shape, X);
+  }
+  const auto w = MakeWorld(scene);
+  const worldmodel::ObjectModel& box = *w->model().FindObject("thing1");
+  std::vector<motion::Grasp> grasp;
+  for (const auto& g : motion::SuggestGrasps(box, w->model())) {
+    if (g.name == "forward+1.5cm") grasp.push_back(g);
+  }
+  ASSERT_EQ(grasp.size(), 1u);
+  motion::PickPlaceParams nearest = w->motion_params();
+  nearest.extra_ik_solutions = 0;
+  const motion::ArmMotion near = motion::PickPlacePlanner(w->model(), nearest)
+                                     .PlanPickWithGrasps(w->robot().arm, "thing1", grasp);
+  EXPECT_EQ(near.status, motion::MotionStatus::kTooShort);
+  EXPECT_NE(near.reason.find("IK branch switch"), std::string::npos) << near.reason;
+  motion::PickPlaceParams farther = w->motion_params();
+  ASSERT_GT(farther.extra_ik_solutions, 0);
+  const motion::ArmMotion far = motion::PickPlacePlanner(w->model(), farther)
+                                    .PlanPickWithGrasps(w->robot().arm, "thing1", grasp);
+  ASSERT_EQ(far.status, motion::MotionStatus::kSolved) << far.reason;
+  EXPECT_EQ(far.grasp->name, "forward+1.5cm");
+}
+
 }  // namespace
 }  // namespace pickplace::planning::pickplace
