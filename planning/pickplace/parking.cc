@@ -33,6 +33,73 @@ double OriginAboveBottom(const worldmodel::ObjectModel& object) {
   return object.box.half_extents().z();
 }
 
+// True when the right arm, its hand empty, has a collision-free IK solution at `X_tool` (of the
+// first params.reach_ik_solutions; stereo points and the objects in `ignore` aside) and one at
+// the start of an approach of minimum length to it.
+bool ReachesToolPose(const PickPlaceWorld& world, const Eigen::Isometry3d& X_tool,
+                     const std::set<std::string>& ignore, const ParkingParams& params) {
+  const motion::PickPlacePlanner& planner = world.planner();
+  const auto& arm = world.robot().arm;
+  motion::CollisionQuery query;
+  query.arm.ignore_objects = ignore;
+  query.arm.ignore_stereo_points = true;
+  motion::RobotState state = arm;
+  state.held.reset();
+  state.gripper_opening_m = worldmodel::kGripperMaxOpening;
+  // A free IK solution at the tool pose and one at the start of its approach.
+  Eigen::Isometry3d X_pre = X_tool;
+  X_pre.translation() -= world.motion_params().approach.min_length_m * motion::ApproachDirection();
+  if (!planner.ik().SolveNearest(state.torso_m, X_pre, arm.q)) return false;
+  int solutions = 0;
+  for (const auto& q : planner.ik().Solve(state.torso_m, X_tool)) {
+    if (solutions++ >= params.reach_ik_solutions) break;
+    state.q = q;
+    if (!planner.checker().InCollision(state, query)) return true;
+  }
+  return false;
+}
+
+// True when `moved` (the object where it would stand) can be picked up again there: of its
+// forward grasps, nearest `tool_yaw` first and only those `fit` accepts (when set), one of the
+// first params.reach_grasps passes ReachesToolPose and (params.check_grasp_lines) the pick's
+// straight lines; objects in `ignore` aside. `no_fitting` is set when `fit` accepted none.
+bool FetchableAt(const PickPlaceWorld& world, const worldmodel::ObjectModel& moved, double tool_yaw,
+                 const std::set<std::string>& ignore, const ParkingParams& params,
+                 const ParkingSpaceGenerator::GraspFit& fit, bool* no_fitting) {
+  // The forward grasps of the object there, those whose yaw is nearest tool_yaw first; with a fit
+  // required, only those that fit where the object goes next.
+  std::vector<motion::Grasp> grasps =
+      motion::SuggestGrasps(moved, world.model(), world.motion_params().grasps);
+  grasps.erase(std::remove_if(grasps.begin(), grasps.end(),
+                              [](const motion::Grasp& g) { return g.name.rfind("forward", 0); }),
+               grasps.end());
+  const auto off = [tool_yaw](const motion::Grasp& g) {
+    return std::abs(std::remainder(worldmodel::YawOf(g.X_base_tool) - tool_yaw, 2 * M_PI));
+  };
+  std::stable_sort(grasps.begin(), grasps.end(),
+                   [&](const motion::Grasp& a, const motion::Grasp& b) {
+                     return off(a) + 0.1 * a.cost < off(b) + 0.1 * b.cost;
+                   });
+  motion::RobotState fetching = world.robot().arm;
+  fetching.held.reset();
+  int tried = 0;
+  for (const auto& g : grasps) {
+    if (tried >= params.reach_grasps) break;
+    if (fit && !fit(moved, g)) continue;
+    ++tried;
+    if (!ReachesToolPose(world, g.X_base_tool, ignore, params)) continue;
+    // The pick's own straight lines, as it will plan them (at the edge of reach an approach can
+    // switch IK branch, closed fingers can touch the table, stray stereo points can be in the way).
+    if (!params.check_grasp_lines ||
+        world.planner().CheckGraspLines(fetching, moved, g, ignore, params.grasp_line_solutions) ==
+            motion::MotionStatus::kSolved) {
+      return true;
+    }
+  }
+  if (no_fitting) *no_fitting = fit && tried == 0;
+  return false;
+}
+
 }  // namespace
 
 worldmodel::ObjectModel MovedObject(const worldmodel::ObjectModel& object,
@@ -385,66 +452,6 @@ std::optional<worldmodel::Region> ParkingSpaceGenerator::PassesAt(const Spot& sp
     ++why.unreachable;
   }
   return std::nullopt;
-}
-
-bool ReachesToolPose(const PickPlaceWorld& world, const Eigen::Isometry3d& X_tool,
-                     const std::set<std::string>& ignore, const ParkingParams& params) {
-  const motion::PickPlacePlanner& planner = world.planner();
-  const auto& arm = world.robot().arm;
-  motion::CollisionQuery query;
-  query.arm.ignore_objects = ignore;
-  query.arm.ignore_stereo_points = true;
-  motion::RobotState state = arm;
-  state.held.reset();
-  state.gripper_opening_m = worldmodel::kGripperMaxOpening;
-  // A free IK solution at the tool pose and one at the start of its approach.
-  Eigen::Isometry3d X_pre = X_tool;
-  X_pre.translation() -= world.motion_params().approach.min_length_m * motion::ApproachDirection();
-  if (!planner.ik().SolveNearest(state.torso_m, X_pre, arm.q)) return false;
-  int solutions = 0;
-  for (const auto& q : planner.ik().Solve(state.torso_m, X_tool)) {
-    if (solutions++ >= params.reach_ik_solutions) break;
-    state.q = q;
-    if (!planner.checker().InCollision(state, query)) return true;
-  }
-  return false;
-}
-
-bool FetchableAt(const PickPlaceWorld& world, const worldmodel::ObjectModel& moved, double tool_yaw,
-                 const std::set<std::string>& ignore, const ParkingParams& params,
-                 const ParkingSpaceGenerator::GraspFit& fit, bool* no_fitting) {
-  // The forward grasps of the object there, those whose yaw is nearest tool_yaw first; with a fit
-  // required, only those that fit where the object goes next.
-  std::vector<motion::Grasp> grasps =
-      motion::SuggestGrasps(moved, world.model(), world.motion_params().grasps);
-  grasps.erase(std::remove_if(grasps.begin(), grasps.end(),
-                              [](const motion::Grasp& g) { return g.name.rfind("forward", 0); }),
-               grasps.end());
-  const auto off = [tool_yaw](const motion::Grasp& g) {
-    return std::abs(std::remainder(worldmodel::YawOf(g.X_base_tool) - tool_yaw, 2 * M_PI));
-  };
-  std::stable_sort(grasps.begin(), grasps.end(),
-                   [&](const motion::Grasp& a, const motion::Grasp& b) {
-                     return off(a) + 0.1 * a.cost < off(b) + 0.1 * b.cost;
-                   });
-  motion::RobotState fetching = world.robot().arm;
-  fetching.held.reset();
-  int tried = 0;
-  for (const auto& g : grasps) {
-    if (tried >= params.reach_grasps) break;
-    if (fit && !fit(moved, g)) continue;
-    ++tried;
-    if (!ReachesToolPose(world, g.X_base_tool, ignore, params)) continue;
-    // The pick's own straight lines, as it will plan them (at the edge of reach an approach can
-    // switch IK branch, closed fingers can touch the table, stray stereo points can be in the way).
-    if (!params.check_grasp_lines ||
-        world.planner().CheckGraspLines(fetching, moved, g, ignore, params.grasp_line_solutions) ==
-            motion::MotionStatus::kSolved) {
-      return true;
-    }
-  }
-  if (no_fitting) *no_fitting = fit && tried == 0;
-  return false;
 }
 
 std::vector<worldmodel::Region> SuggestParkingSpaces(

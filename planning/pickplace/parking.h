@@ -5,7 +5,6 @@
 #include <functional>
 #include <memory>
 #include <optional>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -171,22 +170,6 @@ class ParkingSpaceGenerator {
   int examined_ = 0;
   mutable Rejections rejected_;
 };
-
-/// True when the right arm, its hand empty, has a collision-free IK solution at `X_tool` (of the
-/// first params.reach_ik_solutions; stereo points and the objects in `ignore` aside) and one at
-/// the start of an approach of minimum length to it: the parking generator's cheap reach test.
-bool ReachesToolPose(const PickPlaceWorld& world, const Eigen::Isometry3d& X_tool,
-                     const std::set<std::string>& ignore, const ParkingParams& params);
-
-/// True when `moved` (the object where it would stand) can be picked up again there: of its
-/// forward grasps, nearest `tool_yaw` first and only those `fit` accepts (when set), one of the
-/// first params.reach_grasps passes ReachesToolPose and (params.check_grasp_lines) the pick's
-/// straight lines (PickPlacePlanner::CheckGraspLines); objects in `ignore` aside. The parking
-/// generator's test for a spot, and the domain's for where a box is set down in one.
-/// `no_fitting` (optional) is set when `fit` accepted none of the grasps.
-bool FetchableAt(const PickPlaceWorld& world, const worldmodel::ObjectModel& moved, double tool_yaw,
-                 const std::set<std::string>& ignore, const ParkingParams& params,
-                 const ParkingSpaceGenerator::GraspFit& fit, bool* no_fitting = nullptr);
 
 /// Up to params.max_candidates parking spaces, in ParkingSpaceGenerator's order.
 std::vector<worldmodel::Region> SuggestParkingSpaces(
