@@ -64,11 +64,11 @@ std::string DescribeContacts(const std::vector<CollisionContact>& contacts) {
 // Why a straight line fell short: " (2 cm, then a collision with table)".
 std::string ShortBy(const StraightLineResult& line, const CollisionChecker& checker,
                     RobotState like, const CollisionQuery& query) {
-  if (line.stopped_by.empty()) return "";
+  if (line.stopped_by == LineStop::kNone) return "";
   std::string s = " (" +
                   std::to_string(static_cast<int>(std::lround(100 * line.achieved_length_m))) +
-                  " cm, then " + line.stopped_by;
-  if (line.blocked_at && line.stopped_by == "a collision") {
+                  " cm, then " + LineStopName(line.stopped_by);
+  if (line.blocked_at && line.stopped_by == LineStop::kCollision) {
     like.q = *line.blocked_at;
     s += " with " + DescribeContacts(checker.Contacts(like, query));
   }
@@ -252,15 +252,13 @@ MotionStatus PickPlacePlanner::CheckGraspLines(const RobotState& current,
   RobotState open = current;
   open.held.reset();
   open.gripper_opening_m = worldmodel::kGripperMaxOpening;
-  std::vector<worldmodel::ArmJoints> solutions =
-      FreeSolutions(open, grasp.X_base_tool, grasp_q,
-                    params_.max_ik_solutions + std::max(0, params_.extra_ik_solutions));
+  const std::vector<worldmodel::ArmJoints> solutions =
+      FreeSolutions(open, grasp.X_base_tool, grasp_q, std::max(1, max_solutions));
   if (solutions.empty()) {
     if (why) *why = "grasp '" + grasp.name + "': no collision-free IK solution";
     return ik_.Solve(current.torso_m, grasp.X_base_tool).empty() ? MotionStatus::kNoIk
                                                                  : MotionStatus::kGoalInCollision;
   }
-  if (static_cast<int>(solutions.size()) > max_solutions) solutions.resize(max_solutions);
   GraspLines lines;
   for (const auto& q : solutions) {
     lines = PlanGraspLines(open, object, grasp, q, grasp_q, lift_q, covered, approach, lift);

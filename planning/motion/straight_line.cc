@@ -8,6 +8,22 @@
 
 namespace pickplace::planning::motion {
 
+const char* LineStopName(LineStop stop) {
+  switch (stop) {
+    case LineStop::kNone:
+      return "went the whole way";
+    case LineStop::kNoIk:
+      return "no IK";
+    case LineStop::kIkJump:
+      return "an IK branch switch";
+    case LineStop::kCollision:
+      return "a collision";
+    case LineStop::kCollisionBetweenSteps:
+      return "a collision between steps";
+  }
+  return "unknown";
+}
+
 Eigen::Vector3d ApproachDirection() { return Eigen::Vector3d(0.8, 0.0, -0.6); }
 Eigen::Vector3d RetreatDirection() { return Eigen::Vector3d(-0.8, 0.0, 0.6); }
 
@@ -38,25 +54,25 @@ StraightLineResult PlanStraightLine(const RightArmIk& ik, const CollisionChecker
     X.translation() += length * dir;
     const auto q = ik.SolveNearest(from.torso_m, X, r.path.back());
     if (!q) {
-      r.stopped_by = "no IK";
+      r.stopped_by = LineStop::kNoIk;
       break;
     }
     bool jump = false;
     for (int j = 0; j < 7; ++j)
       jump |= std::abs((*q)[j] - r.path.back()[j]) > params.max_joint_jump_rad;
     if (jump) {
-      r.stopped_by = "an IK branch switch";
+      r.stopped_by = LineStop::kIkJump;
       r.blocked_at = *q;
       break;
     }
     s.q = *q;
     if (checker.InCollision(s, query)) {
-      r.stopped_by = "a collision";
+      r.stopped_by = LineStop::kCollision;
       r.blocked_at = *q;
       break;
     }
     if (!PathIsValid(checker, from, {r.path.back(), *q}, query, params.check_resolution_m)) {
-      r.stopped_by = "a collision between steps";
+      r.stopped_by = LineStop::kCollisionBetweenSteps;
       r.blocked_at = *q;
       break;
     }

@@ -1,7 +1,6 @@
 #pragma once
 
 #include <optional>
-#include <string>
 
 #include <Eigen/Core>
 
@@ -28,15 +27,27 @@ struct StraightLineParams {
   double check_resolution_m = 0.01;
 };
 
+/// Why a straight line stopped short of its desired length.
+enum class LineStop {
+  kNone,                   ///< it went the whole way
+  kNoIk,                   ///< a step had no IK solution
+  kIkJump,                 ///< a step's nearest solution jumped (the IK switched branch)
+  kCollision,              ///< a step's configuration collides
+  kCollisionBetweenSteps,  ///< the path between two steps collides
+};
+
+/// "went the whole way", "no IK", "an IK branch switch", "a collision", "a collision between
+/// steps".
+const char* LineStopName(LineStop stop);
+
 /// A straight line of the tool frame.
 struct StraightLineResult {
   MotionStatus status = MotionStatus::kTooShort;
   ArmPath path;  ///< in execution order
   double achieved_length_m = 0.0;
   double fraction = 0.0;  ///< achieved / desired, reported, never silently truncated
-  /// Why the line stopped short of desired_length_m ("no IK", "an IK branch switch", "a
-  /// collision", "a collision between steps"); empty when it went the whole way.
-  std::string stopped_by;
+  /// Why the line stopped short of desired_length_m.
+  LineStop stopped_by = LineStop::kNone;
   /// The configuration of the first step that failed, when it had one (a jump or a collision).
   std::optional<worldmodel::ArmJoints> blocked_at;
 };

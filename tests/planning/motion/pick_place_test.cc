@@ -220,11 +220,11 @@ TEST(StraightLineTest, TheToolFollowsTheLineAndReportsWhatItAchieved) {
   EXPECT_LT(down.achieved_length_m, 0.05);
   EXPECT_NEAR(down.fraction, down.achieved_length_m / 0.2, 1e-12);
   // ... and says why it stopped, at which configuration.
-  EXPECT_EQ(down.stopped_by, "a collision");
+  EXPECT_EQ(down.stopped_by, LineStop::kCollision);
   ASSERT_TRUE(down.blocked_at);
   RobotState blocked{0.02, *down.blocked_at, 0.09, std::nullopt};
   EXPECT_TRUE(checker.InCollision(blocked, {}));
-  EXPECT_TRUE(r.stopped_by.empty());
+  EXPECT_EQ(r.stopped_by, LineStop::kNone);
   EXPECT_FALSE(r.blocked_at);
   // The approach is solved backwards and ends where it was asked to.
   const StraightLineResult a = PlanApproach(ik, checker, from, ApproachDirection(), {});
