@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <functional>
 #include <map>
 #include <memory>
@@ -39,24 +41,78 @@ namespace ob = ompl::base;
 namespace og = ompl::geometric;
 namespace {
 
-using Factory = std::function<ob::PlannerPtr(const ob::SpaceInformationPtr&)>;
+// Mixes `value` into the running seed `h` (splitmix64's finaliser), so that nearby joint values
+// give unrelated seeds.
+std::uint64_t Mix(std::uint64_t h, std::uint64_t value) {
+  std::uint64_t z = h ^ (value + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2));
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+std::uint64_t Bits(double v) {
+  std::uint64_t b = 0;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+
+// OMPL's random number generators (one per sampler, planner and simplifier) take their seeds, in
+// order of construction, from one process-wide sequence; a move then depended on every move
+// planned before it in the process. These give each generator a seed of its own, made from the
+// caller's seed and the query.
+std::uint32_t LocalSeed(std::uint64_t query_seed, std::uint64_t stream) {
+  const auto s = static_cast<std::uint32_t>(Mix(query_seed, stream));
+  return s == 0 ? 1u : s;
+}
+
+class SeededSampler : public ob::RealVectorStateSampler {
+ public:
+  SeededSampler(const ob::StateSpace* space, std::uint32_t seed)
+      : ob::RealVectorStateSampler(space) {
+    rng_.setLocalSeed(seed);
+  }
+};
+
+// A planner whose own generator (goal bias, and the like) is seeded; `P` keeps it as `rng_`.
+template <class P>
+class Seeded : public P {
+ public:
+  Seeded(const ob::SpaceInformationPtr& si, std::uint32_t seed) : P(si) {
+    this->rng_.setLocalSeed(seed);
+  }
+};
+
+class SeededSimplifier : public og::PathSimplifier {
+ public:
+  SeededSimplifier(const ob::SpaceInformationPtr& si, std::uint32_t seed) : og::PathSimplifier(si) {
+    rng_.setLocalSeed(seed);
+  }
+};
+
+// Makes a planner; the seed is for its own generator, where it keeps one we can reach.
+using Factory = std::function<ob::PlannerPtr(const ob::SpaceInformationPtr&, std::uint32_t)>;
+
+template <class P>
+Factory Plain() {
+  return [](const ob::SpaceInformationPtr& si, std::uint32_t) { return std::make_shared<P>(si); };
+}
+
+template <class P>
+Factory WithSeed() {
+  return [](const ob::SpaceInformationPtr& si, std::uint32_t seed) {
+    return std::make_shared<Seeded<P>>(si, seed);
+  };
+}
 
 const std::map<std::string, Factory>& Planners() {
   static const std::map<std::string, Factory> kPlanners = {
-      {"RRTConnect", [](const auto& si) { return std::make_shared<og::RRTConnect>(si); }},
-      {"RRT", [](const auto& si) { return std::make_shared<og::RRT>(si); }},
-      {"RRTstar", [](const auto& si) { return std::make_shared<og::RRTstar>(si); }},
-      {"BiTRRT", [](const auto& si) { return std::make_shared<og::BiTRRT>(si); }},
-      {"LazyRRT", [](const auto& si) { return std::make_shared<og::LazyRRT>(si); }},
-      {"PRM", [](const auto& si) { return std::make_shared<og::PRM>(si); }},
-      {"KPIECE1", [](const auto& si) { return std::make_shared<og::KPIECE1>(si); }},
-      {"BKPIECE1", [](const auto& si) { return std::make_shared<og::BKPIECE1>(si); }},
-      {"LBKPIECE1", [](const auto& si) { return std::make_shared<og::LBKPIECE1>(si); }},
-      {"EST", [](const auto& si) { return std::make_shared<og::EST>(si); }},
-      {"BiEST", [](const auto& si) { return std::make_shared<og::BiEST>(si); }},
-      {"SBL", [](const auto& si) { return std::make_shared<og::SBL>(si); }},
-      {"STRIDE", [](const auto& si) { return std::make_shared<og::STRIDE>(si); }},
-      {"PDST", [](const auto& si) { return std::make_shared<og::PDST>(si); }},
+      {"RRTConnect", WithSeed<og::RRTConnect>()}, {"RRT", WithSeed<og::RRT>()},
+      {"RRTstar", WithSeed<og::RRTstar>()},       {"BiTRRT", Plain<og::BiTRRT>()},
+      {"LazyRRT", WithSeed<og::LazyRRT>()},       {"PRM", WithSeed<og::PRM>()},
+      {"KPIECE1", WithSeed<og::KPIECE1>()},       {"BKPIECE1", WithSeed<og::BKPIECE1>()},
+      {"LBKPIECE1", WithSeed<og::LBKPIECE1>()},   {"EST", WithSeed<og::EST>()},
+      {"BiEST", WithSeed<og::BiEST>()},           {"SBL", WithSeed<og::SBL>()},
+      {"STRIDE", WithSeed<og::STRIDE>()},         {"PDST", WithSeed<og::PDST>()},
   };
   return kPlanners;
 }
@@ -233,7 +289,13 @@ MoveResult PlanMove(const CollisionChecker& checker, const RobotState& start,
   }
 
   SeedOmplOnce(params.seed);
+  std::uint64_t query_seed = Mix(0, params.seed);
+  for (int j = 0; j < 7; ++j) query_seed = Mix(Mix(query_seed, Bits(start.q[j])), Bits(goal[j]));
   auto space = std::make_shared<ob::RealVectorStateSpace>(7);
+  auto samplers = std::make_shared<std::uint64_t>(0);
+  space->setStateSamplerAllocator([query_seed, samplers](const ob::StateSpace* s) {
+    return std::make_shared<SeededSampler>(s, LocalSeed(query_seed, 1000 + (*samplers)++));
+  });
   ob::RealVectorBounds bounds(7);
   const auto& joints = worldmodel::Pr2RightArmJoints();
   for (int j = 0; j < 7; ++j) {
@@ -262,7 +324,7 @@ MoveResult PlanMove(const CollisionChecker& checker, const RobotState& start,
   for (int attempt = 1; attempt <= std::max(1, params.max_attempts); ++attempt) {
     if (deadline.Passed()) return done(MotionStatus::kTimedOut);
     result.attempts = attempt;
-    ob::PlannerPtr planner = planner_it->second(si);
+    ob::PlannerPtr planner = planner_it->second(si, LocalSeed(query_seed, 2 * attempt));
     if (params.range_rad > 0) {
       if (auto* rrtc = dynamic_cast<og::RRTConnect*>(planner.get()))
         rrtc->setRange(params.range_rad);
@@ -284,7 +346,7 @@ MoveResult PlanMove(const CollisionChecker& checker, const RobotState& start,
     ArmPath path = unsimplified;
     if (params.simplify) {
       og::PathGeometric simplified = raw;
-      og::PathSimplifier simplifier(si);
+      SeededSimplifier simplifier(si, LocalSeed(query_seed, 2 * attempt + 1));
       const double budget = std::min(params.simplify_time_s, deadline.RemainingS());
       const auto ts = std::chrono::steady_clock::now();
       simplifier.reduceVertices(simplified);

@@ -29,7 +29,9 @@ struct MoveParams {
   int max_attempts = 3;
   /// Planning time per attempt, seconds (the caller's deadline also applies).
   double max_time_s = 1.0;
-  /// Seeds OMPL's random number generator once per process (OMPL has one global seed).
+  /// Seeds OMPL's random numbers. Each move mixes it with its start and goal into seeds for its
+  /// own sampler, planner and simplifier, so a query plans the same path whatever was planned
+  /// before it (OMPL otherwise draws every generator's seed from one process-wide sequence).
   unsigned seed = 1;
 };
 

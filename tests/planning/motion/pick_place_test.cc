@@ -104,6 +104,42 @@ TEST(PlanMoveTest, ReachesIntoTheCabinetWithADenselyFreePath) {
   EXPECT_TRUE(DenselyFree(checker, start, r.path, {}));
 }
 
+// A move depends only on its query and seed, not on the moves planned before it in the process:
+// OMPL's generators would otherwise take their seeds from one process-wide sequence, and one
+// changed move would change every later one (trial runs, replans).
+TEST(PlanMoveTest, AMovePlansTheSamePathWhateverWasPlannedBeforeIt) {
+  const SwapWorld& w = Swap();
+  const CollisionChecker checker(w.world.collision_map);
+  const RightArmIk ik;
+  const RobotState start = w.Start();
+  // The tool pointing forward in front of the cabinet's top compartment, and left of it over the
+  // books: from the arm's start beside the robot neither is a straight joint-space line.
+  const auto tool_at = [&](const Eigen::Vector3d& p) {
+    Eigen::Isometry3d X = SuggestGrasps(*w.world.FindObject("thing1"), w.world).front().X_base_tool;
+    X.translation() = p;
+    const auto q = ik.SolveNearest(start.torso_m, X, start.q);
+    if (!q) throw std::runtime_error("no IK for the tool's pose");
+    return *q;
+  };
+  const ArmJoints top = tool_at({0.55, 0.0, 1.05}), books = tool_at({0.55, 0.2, 0.8});
+  const MoveResult first = PlanMove(checker, start, top, {});
+  ASSERT_EQ(first.status, MotionStatus::kSolved);
+  ASSERT_GT(first.path.size(), 2u) << "the move must need OMPL, not a straight joint line";
+  for (int i = 0; i < 3; ++i) {
+    const MoveResult other = PlanMove(checker, start, books, {});
+    ASSERT_EQ(other.status, MotionStatus::kSolved);
+    ASSERT_GT(other.path.size(), 2u);
+  }
+  const MoveResult again = PlanMove(checker, start, top, {});
+  EXPECT_EQ(again.path, first.path);
+  // The seed still matters.
+  MoveParams reseed;
+  reseed.seed = 2;
+  const MoveResult reseeded = PlanMove(checker, start, top, {}, reseed);
+  ASSERT_EQ(reseeded.status, MotionStatus::kSolved);
+  EXPECT_NE(reseeded.path, first.path);
+}
+
 // A path is valid only within the arm's joint limits (the robot rejects any other), however
 // free its states are: a departure's joint step past the shoulder's lift limit was planned so.
 TEST(TrajectoryValidityTest, AWaypointOutsideTheJointLimitsMakesThePathInvalid) {
