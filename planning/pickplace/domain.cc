@@ -194,6 +194,14 @@ motion::ArmMotion Memoised(Context& ctx, const PickPlaceWorld& world, const std:
       line += " through";
       for (const auto& id : m.colliding_objects) line += " " + id;
     }
+    // Why the collision-free tier did not do: its last word.
+    std::string tier1;
+    for (const auto& l : m.log) {
+      if (l.rfind("tier 1, ", 0) == 0) tier1 = l.substr(8);
+    }
+    if (m.tier != motion::SuggestionTier::kCollisionFree && !tier1.empty()) {
+      line += " (tier 1: " + tier1 + ")";
+    }
   } else {
     ++stats.motions_failed;
     line += std::string(motion::MotionStatusName(m.status)) + " (" + m.reason + ")";
@@ -620,8 +628,22 @@ Suggestor ParkingSuggestor(const std::shared_ptr<Context>& ctx, std::string obje
       stats.parking_rejected.unreachable += r1.unreachable - r0.unreachable;
       stats.parking_rejected.no_fitting_grasp += r1.no_fitting_grasp - r0.no_fitting_grasp;
       stats.parking_rejected.out_of_sight += r1.out_of_sight - r0.out_of_sight;
-      stats.log.push_back(what + ": " + (spot ? spot->name : std::string("none")) + " after " +
-                          std::to_string(generator->examined()) + " spots");
+      std::string line = what + ": " + (spot ? spot->name : std::string("none")) + " after " +
+                         std::to_string(generator->examined()) + " spots";
+      if (!spot) {
+        // Why: the generator's rejections over all its spots.
+        const std::pair<const char*, int> why[] = {
+            {"off the table", r1.off_table},          {"occupied", r1.occupied},
+            {"no headroom", r1.no_headroom},          {"in an avoided zone", r1.in_avoided_zone},
+            {"out of sight", r1.out_of_sight},        {"unreachable", r1.unreachable},
+            {"no fitting grasp", r1.no_fitting_grasp}};
+        std::string reasons;
+        for (const auto& [name, n] : why) {
+          if (n > 0) reasons += (reasons.empty() ? "" : ", ") + std::to_string(n) + " " + name;
+        }
+        if (!reasons.empty()) line += " (" + reasons + ")";
+      }
+      stats.log.push_back(line);
       if (!spot) return std::nullopt;
       ++stats.parking_spots_offered;
       const std::string label = spot->name;

@@ -444,7 +444,21 @@ std::optional<worldmodel::Region> ParkingSpaceGenerator::PassesAt(const Spot& sp
   // beside a wall can leave no fresh grasp that reaches it).
   bool no_fitting = false;
   if (FetchableAt(world_, moved, tool_yaw_now_ + turn, ignore, params_, fit_, &no_fitting)) {
-    return region;
+    // Still so with the object fetch_margin_m off the spot along the table, each way.
+    const double d = params_.fetch_margin_m;
+    const Eigen::Isometry3d X_moved = motion::ObjectPose(moved);
+    bool robust = true;
+    for (const Eigen::Vector3d off : {Eigen::Vector3d(d, 0, 0), Eigen::Vector3d(-d, 0, 0),
+                                      Eigen::Vector3d(0, d, 0), Eigen::Vector3d(0, -d, 0)}) {
+      if (!robust || d <= 0) break;
+      Eigen::Isometry3d X_off = X_moved;
+      X_off.translation() += off;
+      robust = FetchableAt(world_, MovedObject(moved, X_off), tool_yaw_now_ + turn, ignore, params_,
+                           fit_, nullptr);
+    }
+    if (robust) return region;
+    ++why.unreachable;
+    return std::nullopt;
   }
   if (no_fitting) {
     ++why.no_fitting_grasp;

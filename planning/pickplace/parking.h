@@ -55,6 +55,13 @@ struct ParkingParams {
   /// switched IK branch, or its closed fingers touched the table.
   bool check_grasp_lines = true;
   int grasp_line_solutions = 3;
+  /// And a spot is fetchable only when it stays so with the object this far off it along the
+  /// table, each way in x and y (0: the spot alone): a place settles a few millimetres off, and
+  /// the next perception fits it afresh. In trial run 154 the box, parked 7 cm from the
+  /// cabinet's right wall and seen 5 mm nearer it, was reached by no grasp: all touched the wall.
+  /// 1 cm turned park_a down for the can as well, and the default soup-first runs with seeds 3
+  /// and 4 then set the two objects down too close together right of the cabinet.
+  double fetch_margin_m = 0.005;
   /// Spots farther than this from the right shoulder are out of reach (pan axis to tool frame
   /// 1.001 m, less the grasp's depth into the object).
   double max_reach_m = 0.95;

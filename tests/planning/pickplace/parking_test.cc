@@ -333,5 +333,48 @@ TEST(ParkingTest, APickTriesFartherIkSolutionsWhenTheNearestFail) {
   EXPECT_EQ(far.grasp->name, "forward+1.5cm");
 }
 
+// park_a, 7.5 cm right of the cabinet's right wall: the box is fetchable there, but not 5 mm off
+// it (trial run 154: a box parked there and seen 5 mm nearer the wall was reached by no grasp, all
+// touched the wall). With fetch_margin_m the spot is turned down; farther out it is kept.
+TEST(ParkingTest, ASpotStaysFetchableWithTheObjectAFewMillimetresOff) {
+  const auto w = MakeWorld(SwapScene());
+  const worldmodel::ObjectModel& box = *w->model().FindObject("thing1");
+  const auto box_at = [&](double x, double y) {
+    Eigen::Isometry3d X = motion::ObjectPose(box);
+    X.translation() =
+        Eigen::Vector3d(x, y, w->model().table->height_m + box.box.half_extents().z());
+    return X;
+  };
+  const auto first_spot = [&](double x, double y, double margin) {
+    ParkingParams params;
+    params.max_candidates = 1;
+    params.fetch_margin_m = margin;
+    const auto spaces = SuggestParkingSpaces(*w, box, {}, params, box_at(x, y));
+    return spaces.empty() ? std::string("none") : spaces.front().name;
+  };
+  const double margin = ParkingParams().fetch_margin_m;
+  ASSERT_GE(margin, 0.005);
+  const auto offs = {Eigen::Vector2d(margin, 0), Eigen::Vector2d(-margin, 0),
+                     Eigen::Vector2d(0, margin), Eigen::Vector2d(0, -margin)};
+  const auto fetchable_off = [&](double x, double y) {
+    int n = 0;
+    for (const Eigen::Vector2d& d : offs) {
+      const std::string name = "from(" + std::to_string(std::lround((x + d.x()) * 1000)) + "," +
+                               std::to_string(std::lround((y + d.y()) * 1000)) + "):thing1";
+      n += first_spot(x + d.x(), y + d.y(), 0.0) == name;
+    }
+    return n;
+  };
+  // At park_a: fetchable at the spot, not at every spot the margin off.
+  EXPECT_EQ(first_spot(0.72, -0.53, 0.0), "from(720,-530):thing1");
+  EXPECT_LT(fetchable_off(0.72, -0.53), 4);
+  const std::string with_margin = first_spot(0.72, -0.53, margin);
+  EXPECT_NE(with_margin, "from(720,-530):thing1");
+  EXPECT_NE(with_margin, "park_a:thing1");
+  // 3 cm farther from the wall: fetchable the margin off each way, and kept.
+  EXPECT_EQ(fetchable_off(0.72, -0.56), 4);
+  EXPECT_EQ(first_spot(0.72, -0.56, margin), "from(720,-560):thing1");
+}
+
 }  // namespace
 }  // namespace pickplace::planning::pickplace
