@@ -360,10 +360,12 @@ std::optional<worldmodel::Region> ParkingSpaceGenerator::PassesAt(const Spot& sp
       ++why.occupied;
       return std::nullopt;
     }
+    const double headroom = object_.cylinder
+                                ? std::min(params_.headroom_m, params_.round_headroom_m)
+                                : params_.headroom_m;
     Eigen::Isometry3d Xc = box.pose();
-    Xc.translation().z() += he.z() + 0.5 * params_.headroom_m;
-    const worldmodel::OrientedBox column(Xc,
-                                         Eigen::Vector3d(he.x(), he.y(), 0.5 * params_.headroom_m));
+    Xc.translation().z() += he.z() + 0.5 * headroom;
+    const worldmodel::OrientedBox column(Xc, Eigen::Vector3d(he.x(), he.y(), 0.5 * headroom));
     if (world_.model().collision_map.CheckBox(column, except)) {
       ++why.no_headroom;
       return std::nullopt;

@@ -33,6 +33,13 @@ struct ParkingParams {
   double object_clearance_m = 0.02;
   /// Free height above the object: keeps spots out of the cabinet and under nothing.
   double headroom_m = 0.25;
+  /// A round object needs only this much, which lets it stand in the cabinet's bottom
+  /// compartment beside the goal regions, under the shelf. Soup first, the strip of table right
+  /// of the cabinet held the can and the box only at its two ends, and every grasp of one touched
+  /// the other (trial runs 17, 113, 133, 153). Boxes keep headroom_m: with 12 cm for every
+  /// object, box-first runs parked the box there too, and a box that slipped from a grasp under
+  /// the shelf fell where the camera did not see it (6 of 77 trial runs failed).
+  double round_headroom_m = 0.12;
   /// A parked object must be seen again (its position confirmed, its next pick planned on a
   /// fresh look): of the sight lines from the narrow-stereo camera, pointed at the spot, to
   /// points on the object (a 3 x 3 grid over its top, three across the middle of the side that
@@ -94,7 +101,8 @@ struct ParkingParams {
 /// on the table, its yaw kept) that
 /// - lie inside the table top, `clearance_m` from its edges;
 /// - are free in the collision map (no object, wall, book, stereo or laser cell) with
-///   `clearance_m` around the object and `headroom_m` above it;
+///   `clearance_m` around the object and `headroom_m` above it (`round_headroom_m` for a
+///   round object);
 /// - are clear of every zone in `avoid` (regions by the overlap test with `clearance_m`; motions
 ///   by their swept volume);
 /// - the camera sees (require_line_of_sight);

@@ -95,6 +95,46 @@ TEST(ParkingTest, SpacesAreOnTheTableSizedClearAndReachable) {
   }
 }
 
+// Under the shelf, beside the goal regions, 12 cm is free above an object: the can may be parked
+// there (round_headroom_m), the box may not (headroom_m).
+TEST(ParkingTest, ARoundObjectMayBeParkedInTheCompartmentBesideTheGoalRegions) {
+  const auto w = MakeWorld(SwapScene());
+  const std::vector<Zone> avoid = {Zone::Named("loc_back"), Zone::Named("loc_front")};
+  const worldmodel::CabinetModel& cabinet = *w->model().cabinet;
+  const auto in_cabinet = [&](const worldmodel::Region& s) {
+    for (const auto& part : cabinet.parts) {
+      if (part.id.rfind("cabinet_shelf", 0) != 0) continue;
+      const Eigen::Vector3d p = part.box.pose().inverse() * s.box.center();
+      if (std::abs(p.x()) < part.box.half_extents().x() &&
+          std::abs(p.y()) < part.box.half_extents().y() && p.z() < 0) {
+        return true;
+      }
+    }
+    return false;
+  };
+  const auto count_inside = [&](const char* id, const ParkingParams& params) {
+    int inside = 0;
+    for (const auto& s : SuggestParkingSpaces(*w, *w->model().FindObject(id), avoid, params)) {
+      if (!in_cabinet(s)) continue;
+      ++inside;
+      for (const auto& part : cabinet.parts) {
+        EXPECT_FALSE(worldmodel::Overlaps(part.box, s.box)) << s.name << " " << part.id;
+      }
+      for (const auto& z : avoid) {
+        EXPECT_FALSE(worldmodel::Overlaps(s.box, z.RegionIn(*w).box)) << s.name << " " << z.name();
+      }
+    }
+    return inside;
+  };
+  ParkingParams all;
+  all.max_candidates = 1000;
+  EXPECT_GT(count_inside("thing0", all), 0);
+  EXPECT_EQ(count_inside("thing1", all), 0);
+  ParkingParams same = all;
+  same.round_headroom_m = same.headroom_m;
+  EXPECT_EQ(count_inside("thing0", same), 0);
+}
+
 TEST(ParkingTest, ProtectedRegionsAndPutBackFirst) {
   const auto w = MakeWorld(SwapScene());
   const worldmodel::ObjectModel& box = *w->model().FindObject("thing1");
