@@ -41,8 +41,8 @@ namespace ob = ompl::base;
 namespace og = ompl::geometric;
 namespace {
 
-// Mixes `value` into the running seed `h` (splitmix64's finaliser), so that nearby joint values
-// give unrelated seeds.
+// Mixes `value` into the running seed `h` (a hash-combine step, then splitmix64's finaliser), so
+// that nearby joint values give unrelated seeds.
 std::uint64_t Mix(std::uint64_t h, std::uint64_t value) {
   std::uint64_t z = h ^ (value + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2));
   z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
