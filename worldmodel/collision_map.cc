@@ -116,7 +116,7 @@ class IndexBox {
  public:
   /// Over the points for which `use` is true, on a grid of `cell` metres.
   template <typename Use>
-  IndexBox(const Eigen::Vector3d* p, std::size_t count, double cell, Use&& use) : cell_(cell) {
+  IndexBox(const Eigen::Vector3d* p, std::size_t count, double cell, Use&& use) {
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
     Eigen::Vector3d hi = -lo;
     for (std::size_t n = 0; n < count; ++n) {
@@ -145,7 +145,6 @@ class IndexBox {
   }
 
  private:
-  double cell_;
   bool empty_ = true;
   std::int64_t lo_[3] = {0, 0, 0};
   std::int64_t dims_[3] = {0, 0, 0};

@@ -16,7 +16,8 @@ bool FluentBase::Equals(const FluentBase& other) const { return Name() == other.
 Fluent::Fluent(std::shared_ptr<const FluentBase> impl) : impl_(std::move(impl)) {
   if (impl_ == nullptr) throw std::invalid_argument("hpn::Fluent: null fluent");
   name_ = impl_->Name();
-  hash_ = std::hash<std::string>()(name_) ^ (typeid(*impl_).hash_code() * 0x9e3779b97f4a7c15ULL);
+  const FluentBase& kind = *impl_;
+  hash_ = std::hash<std::string>()(name_) ^ (typeid(kind).hash_code() * 0x9e3779b97f4a7c15ULL);
 }
 
 bool Fluent::Entails(const Fluent& other) const { return *this == other || impl_->Entails(other); }
@@ -28,13 +29,15 @@ bool Fluent::Contradicts(const Fluent& other) const {
 bool operator==(const Fluent& a, const Fluent& b) {
   if (a.impl_ == b.impl_) return true;
   if (a.hash_ != b.hash_ || a.name_ != b.name_) return false;
-  if (typeid(*a.impl_) != typeid(*b.impl_)) return false;
-  return a.impl_->Equals(*b.impl_);
+  const FluentBase &ka = *a.impl_, &kb = *b.impl_;
+  if (typeid(ka) != typeid(kb)) return false;
+  return ka.Equals(kb);
 }
 
 bool operator<(const Fluent& a, const Fluent& b) {
   if (a.name_ != b.name_) return a.name_ < b.name_;
-  return typeid(*a.impl_).before(typeid(*b.impl_));
+  const FluentBase &ka = *a.impl_, &kb = *b.impl_;
+  return typeid(ka).before(typeid(kb));
 }
 
 std::ostream& operator<<(std::ostream& out, const Fluent& fluent) { return out << fluent.Name(); }

@@ -450,8 +450,8 @@ std::optional<worldmodel::Region> ParkingSpaceGenerator::PassesAt(const Spot& sp
     const double d = params_.fetch_margin_m;
     const Eigen::Isometry3d X_moved = motion::ObjectPose(moved);
     bool robust = true;
-    for (const Eigen::Vector3d off : {Eigen::Vector3d(d, 0, 0), Eigen::Vector3d(-d, 0, 0),
-                                      Eigen::Vector3d(0, d, 0), Eigen::Vector3d(0, -d, 0)}) {
+    for (const Eigen::Vector3d& off : {Eigen::Vector3d(d, 0, 0), Eigen::Vector3d(-d, 0, 0),
+                                       Eigen::Vector3d(0, d, 0), Eigen::Vector3d(0, -d, 0)}) {
       if (!robust || d <= 0) break;
       Eigen::Isometry3d X_off = X_moved;
       X_off.translation() += off;

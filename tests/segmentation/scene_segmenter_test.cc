@@ -155,7 +155,9 @@ TEST(SceneSegmenterTest, AnObjectOnAPieceOfTheTableSeenApartIsFound) {
     params.level_plane_join_m = join;
     const SceneSegmentation s = SegmentScene(frame.stereo, &*frame.laser, params);
     EXPECT_TRUE(s.table.has_value());
-    if (s.table) EXPECT_NEAR(s.table->height_m, 0.699, 0.005);
+    if (s.table) {
+      EXPECT_NEAR(s.table->height_m, 0.699, 0.005);
+    }
     int level = 0;
     for (const auto& p : s.planes) level += std::abs(p.height_m - 0.699) < 0.005;
     EXPECT_EQ(level, 2) << "the table is seen in two pieces";
