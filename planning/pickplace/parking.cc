@@ -448,19 +448,18 @@ std::optional<worldmodel::Region> ParkingSpaceGenerator::PassesAt(const Spot& sp
   if (FetchableAt(world_, moved, tool_yaw_now_ + turn, ignore, params_, fit_, &no_fitting)) {
     // Still so with the object fetch_margin_m off the spot along the table, each way.
     const double d = params_.fetch_margin_m;
-    const Eigen::Isometry3d X_moved = motion::ObjectPose(moved);
-    bool robust = true;
+    if (d <= 0) return region;
     for (const Eigen::Vector3d& off : {Eigen::Vector3d(d, 0, 0), Eigen::Vector3d(-d, 0, 0),
                                        Eigen::Vector3d(0, d, 0), Eigen::Vector3d(0, -d, 0)}) {
-      if (!robust || d <= 0) break;
-      Eigen::Isometry3d X_off = X_moved;
+      Eigen::Isometry3d X_off = motion::ObjectPose(moved);
       X_off.translation() += off;
-      robust = FetchableAt(world_, MovedObject(moved, X_off), tool_yaw_now_ + turn, ignore, params_,
-                           fit_, nullptr);
+      if (!FetchableAt(world_, MovedObject(moved, X_off), tool_yaw_now_ + turn, ignore, params_,
+                       fit_, nullptr)) {
+        ++why.unreachable;
+        return std::nullopt;
+      }
     }
-    if (robust) return region;
-    ++why.unreachable;
-    return std::nullopt;
+    return region;
   }
   if (no_fitting) {
     ++why.no_fitting_grasp;
