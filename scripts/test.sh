@@ -1,15 +1,18 @@
 #!/usr/bin/env bash
-# Builds pickplace and runs the whole test suite.
+# Checks the source structure (scripts/check_structure.py), then builds pickplace and runs the
+# whole test suite.
 #   scripts/test.sh             release build in build/
 #   scripts/test.sh --sanitize  AddressSanitizer + UndefinedBehaviorSanitizer build in build-asan/
 #   scripts/test.sh --tsan      ThreadSanitizer build in build-tsan/ of what runs threads only:
 #                               the pickplace binary, drivers_test (the simulated stereo
 #                               camera's workers) and drivers_ros_live_test (the live and sim
 #                               nodes, run as child processes from this build); their tests only
-# Exits non-zero when the build or any test fails (under TSan: any report, in a test or in a
-# node it started; suppressions only for uninstrumented libraries, scripts/tsan.supp).
+# Exits non-zero when the structure check, the build or any test fails (under TSan: any report,
+# in a test or in a node it started; suppressions only for uninstrumented libraries,
+# scripts/tsan.supp).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+/usr/bin/python3 scripts/check_structure.py
 
 jobs=$(nproc 2>/dev/null || echo 2)
 targets=()

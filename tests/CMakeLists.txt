@@ -19,3 +19,7 @@ add_subdirectory(pipeline)
 add_subdirectory(planning)
 add_subdirectory(drivers)
 add_subdirectory(apps)
+
+# The structure check's own scanner tests (the check itself runs in scripts/test.sh and CI).
+add_test(NAME check_structure_self_test
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_structure.py --self-test)
