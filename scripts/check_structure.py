@@ -752,7 +752,8 @@ def check(root):
             found = scan_functions(tokens)
         except (LexError, ParseError) as e:
             findings["parse"].append("%s: cannot scan: %s" % (rel, e))
-            tokens, directives, found = [], [], []
+            # Still check its includes, read line by line.
+            found = []
             directives = [(k + 1, l) for k, l in enumerate(text.split("\n"))
                           if l.lstrip().startswith("#")]
         functions += len(found)
