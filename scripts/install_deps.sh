@@ -6,6 +6,8 @@ set -euo pipefail
 packages=(
   # toolchain
   build-essential cmake ninja-build ccache pkg-config clang-format
+  # the structure check and the message generators run on Debian's interpreter
+  python3
   # libraries
   libeigen3-dev libpcl-dev liboctomap-dev libfcl-dev libompl-dev libopencv-dev
   libyaml-cpp-dev liborocos-kdl-dev
