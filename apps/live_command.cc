@@ -5,15 +5,21 @@
 
 #include "apps/cli.h"
 #include "apps/commands.h"
-#include "apps/json_writer.h"
-#include "apps/live_planning.h"
-#include "apps/world_outputs.h"
 #include "drivers/ros/live_node.h"
 #include "drivers/ros/ros_init.h"
+#include "executive/json_writer.h"
+#include "executive/live_planning.h"
+#include "executive/world_outputs.h"
 #include "worldmodel/scene_yaml.h"
 #include "worldmodel/world_from_scene.h"
 
 namespace pickplace::apps {
+
+using executive::JsonWriter;
+using executive::LivePlanningOptions;
+using executive::PlanLiveGoal;
+using executive::WorldJson;
+using executive::WriteWorldOutputs;
 
 int RunLive(const std::vector<std::string>& args) {
   const std::vector<std::string> rest = drivers::ros1::InitRos(args, "pickplace_live");

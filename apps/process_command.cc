@@ -5,9 +5,9 @@
 
 #include "apps/cli.h"
 #include "apps/commands.h"
-#include "apps/world_outputs.h"
 #include "drivers/pcd/pcd_io.h"
 #include "drivers/pcd/recording.h"
+#include "executive/world_outputs.h"
 #include "pipeline/perception.h"
 #include "pipeline/scene_comparison.h"
 #include "worldmodel/pose.h"
@@ -17,6 +17,8 @@
 #endif
 
 namespace pickplace::apps {
+
+using executive::WriteWorldOutputs;
 namespace {
 
 namespace fs = std::filesystem;

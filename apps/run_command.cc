@@ -8,12 +8,17 @@
 
 #include "apps/cli.h"
 #include "apps/commands.h"
-#include "apps/task_run.h"
+#include "executive/task_run.h"
 #include "planning/hpn/hpn.h"
 #include "planning/pickplace/goal_parser.h"
 #include "worldmodel/scene_yaml.h"
 
 namespace pickplace::apps {
+
+using executive::kSwapGoal;
+using executive::RunTask;
+using executive::TaskConfig;
+using executive::TaskOutcome;
 namespace {
 
 std::string Clip(const std::string& s, std::size_t n = 150) {

@@ -7,16 +7,18 @@
 
 #include "apps/cli.h"
 #include "apps/commands.h"
-#include "apps/json_writer.h"
 #include "drivers/pcd/recording.h"
 #include "drivers/pictures/cloud_image.h"
 #include "drivers/sim/simulated_pr2.h"
+#include "executive/json_writer.h"
 #include "worldmodel/scene_yaml.h"
 #ifdef PICKPLACE_WITH_ROS
 #include "drivers/ros/bag_recording.h"
 #endif
 
 namespace pickplace::apps {
+
+using executive::JsonWriter;
 namespace {
 
 namespace fs = std::filesystem;

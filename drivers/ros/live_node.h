@@ -105,14 +105,14 @@ struct LivePlanRequest {
 
 /// What apps/ wires into the node (drivers/ros cannot depend on apps/).
 struct LiveNodeHooks {
-  /// The world model JSON published on /pickplace/world (apps::WorldJson). Required.
+  /// The world model JSON published on /pickplace/world (executive::WorldJson). Required.
   std::function<std::string(const pipeline::PerceptionResult&)> world_json;
-  /// Writes the outputs of ~dump_collision_map into a folder that exists (apps::WriteWorldOutputs).
+  /// Writes the outputs of ~dump_collision_map into a folder that exists (executive::WriteWorldOutputs).
   /// Required. May throw std::exception: the service then answers success = false, the reason.
   std::function<void(const pipeline::PerceptionResult&, const worldmodel::PointCloud& stereo,
                      const std::string& dir)>
       dump;
-  /// Planning on request (apps::PlanLiveGoal): called on the node's planning thread for a goal
+  /// Planning on request (executive::PlanLiveGoal): called on the node's planning thread for a goal
   /// on /pickplace/goal (std_msgs/String), one goal at a time (a goal that arrives while one is
   /// planned or executed is refused with a "busy" status, one while the node shuts down with
   /// "shutting down"); publishes its plan tree and progress lines through the request and

@@ -1,11 +1,9 @@
 pickplace_test(apps_test
   SOURCES
     cli_test.cc
-    json_writer_test.cc
     pickplace_command_test.cc
-    primitive_runner_test.cc
     run_command_test.cc
     trials_command_test.cc
-  LIBS pickplace_cli pickplace::drivers pickplace_run_lib yaml-cpp)
+  LIBS pickplace_cli pickplace::executive yaml-cpp)
 target_compile_definitions(apps_test PRIVATE PICKPLACE_BIN="$<TARGET_FILE:pickplace>")
 add_dependencies(apps_test pickplace)

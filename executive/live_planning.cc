@@ -1,15 +1,16 @@
-#include "apps/live_planning.h"
+#include "executive/live_planning.h"
 
+#include <memory>
 #include <stdexcept>
 
-#include "apps/robot_executor.h"
+#include "executive/robot_executor.h"
+#include "executive/task_session.h"
 #include "planning/hpn/hpn.h"
 #include "planning/hpn/plan_tree.h"
-#include "planning/pickplace/domain.h"
 #include "planning/pickplace/goal_parser.h"
 #include "worldmodel/robot/pr2_model.h"
 
-namespace pickplace::apps {
+namespace pickplace::executive {
 namespace {
 
 namespace hpn = planning::hpn;
@@ -63,35 +64,33 @@ class PreviewExecutor : public hpn::Executor {
 std::string PlanLiveGoal(drivers::ros1::LivePlanRequest& request,
                          const LivePlanningOptions& options) {
   const std::string quoted = "'" + request.goal + "'";
-  std::vector<hpn::Fluent> fluents;
-  try {
-    fluents = pp::ParseGoalFluents(request.goal);
-  } catch (const std::invalid_argument& e) {
-    return std::string("bad goal: ") + e.what();
-  }
-  const hpn::Goal goal(fluents);
   const bool execute = request.robot.executes();
-  planning::motion::PickPlaceParams motion = options.motion;
-  motion.move.max_time_s *= options.time_scale;
-  motion.move.simplify_time_s *= options.time_scale;
-  RobotExecutor executor(request.robot, options.regions_base, options.runner, motion);
-  executor.Start();
+  TaskSessionConfig config;
+  config.goal_text = request.goal;
+  config.order = pp::GoalOrder::kAsWritten;
+  config.regions_base = options.regions_base;
+  config.runner = options.runner;
+  config.motion = options.motion;
+  config.motion.move.max_time_s *= options.time_scale;
+  config.motion.move.simplify_time_s *= options.time_scale;
+  config.domain.motion_time_limit_s *= options.time_scale;
+  config.hpn.max_replans = execute ? options.max_replans : 0;
+  std::unique_ptr<TaskSession> session;
   try {
-    pp::ValidateGoal(goal, executor.world());
+    session = std::make_unique<TaskSession>(request.robot, config);
   } catch (const std::invalid_argument& e) {
     return std::string("bad goal: ") + e.what();
   }
+  try {
+    session->Start();
+  } catch (const std::invalid_argument& e) {
+    return std::string("bad goal: ") + e.what();
+  }
+  RobotExecutor& executor = session->executor();
   request.publish_status("planning " + quoted + (execute ? " (executing)" : " (preview)"));
 
-  pp::DomainParams domain_params;
-  domain_params.placement_order = pp::PlacementOrder(fluents, pp::GoalOrder::kAsWritten);
-  domain_params.motion_time_limit_s *= options.time_scale;
-  const hpn::Domain domain = pp::MakePickPlaceDomain(domain_params);
-  hpn::HpnParams hpn_params;
-  hpn_params.max_replans = execute ? options.max_replans : 0;
-  hpn::Hpn planner(domain, hpn_params);
   if (execute) {
-    planner.SetProgressCallback([&](const hpn::ProgressEvent& e) {
+    session->SetProgressCallback([&](const hpn::ProgressEvent& e) {
       if (e.kind == hpn::ProgressKind::kExecuting) request.publish_status("executing " + e.step);
       if (e.kind == hpn::ProgressKind::kReplanning) {
         request.publish_status("replanning: " + e.detail);
@@ -99,15 +98,14 @@ std::string PlanLiveGoal(drivers::ros1::LivePlanRequest& request,
     });
   }
   PreviewExecutor preview(executor, request.robot);
-  const hpn::HpnResult result =
-      planner.Run(goal, execute ? static_cast<hpn::Executor&>(executor) : preview);
+  const hpn::HpnResult result = execute ? session->Run() : session->Run(preview);
   request.publish_tree(hpn::PlanTreeToDot(result.tree));
 
   const std::string why = std::string(hpn::HpnStatusName(result.status)) +
                           (result.reason.empty() ? "" : ": " + result.reason);
   if (execute) {
     executor.Rescan();  // the world after the last primitive, from fresh clouds
-    const bool holds = goal.Holds(executor.world());
+    const bool holds = session->goal().Holds(executor.world());
     const std::string n = std::to_string(result.executed.size()) + " primitives";
     if (result.success && holds) {
       return "done: " + quoted + " holds in the perceived world (" + n + ")";
@@ -123,4 +121,4 @@ std::string PlanLiveGoal(drivers::ros1::LivePlanRequest& request,
   return "no plan: " + quoted + ": " + why;
 }
 
-}  // namespace pickplace::apps
+}  // namespace pickplace::executive

@@ -1,4 +1,4 @@
-#include "apps/primitive_runner.h"
+#include "executive/primitive_runner.h"
 
 #include <algorithm>
 #include <chrono>
@@ -12,7 +12,7 @@
 #include "worldmodel/overlap.h"
 #include "worldmodel/robot/pr2_model.h"
 
-namespace pickplace::apps {
+namespace pickplace::executive {
 namespace {
 
 namespace pm = planning::motion;
@@ -616,4 +616,4 @@ planning::hpn::ExecutionResult PrimitiveRunner::Execute(const planning::hpn::Pri
   return {rec.success, rec.message};
 }
 
-}  // namespace pickplace::apps
+}  // namespace pickplace::executive

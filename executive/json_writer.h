@@ -5,7 +5,7 @@
 
 #include <Eigen/Core>
 
-namespace pickplace::apps {
+namespace pickplace::executive {
 
 /// A minimal streaming JSON writer for reports: objects, arrays, strings, numbers, booleans.
 /// Commas and quoting are handled; nesting is the caller's (Begin/End pairs).
@@ -52,4 +52,4 @@ class JsonWriter {
   int depth_ = 0;
 };
 
-}  // namespace pickplace::apps
+}  // namespace pickplace::executive

@@ -5,12 +5,12 @@
 #include <memory>
 #include <vector>
 
-#include "apps/primitive_runner.h"
+#include "executive/primitive_runner.h"
 #include "planning/hpn/executor.h"
 #include "planning/pickplace/domain_world.h"
 #include "worldmodel/region.h"
 
-namespace pickplace::apps {
+namespace pickplace::executive {
 
 /// The HPN engine's executor for the pickplace domain (DESIGN.md section 2): a primitive goes to
 /// a drivers::Robot (simulated or the PR2) and the perception pipeline (PrimitiveRunner), and
@@ -57,6 +57,9 @@ class RobotExecutor : public planning::hpn::Executor {
   std::size_t swept_overlaps_computed() const;
   std::size_t swept_overlaps_cached() const;
 
+  /// The parameters of the pick and place motions the domain plans on this executor's worlds.
+  const planning::motion::PickPlaceParams& motion_params() const { return motion_params_; }
+
   PrimitiveRunner& runner() { return runner_; }
   const PrimitiveRunner& runner() const { return runner_; }
 
@@ -73,4 +76,4 @@ class RobotExecutor : public planning::hpn::Executor {
   bool gate_ = true;
 };
 
-}  // namespace pickplace::apps
+}  // namespace pickplace::executive

@@ -1,10 +1,10 @@
-#include "apps/json_writer.h"
+#include "executive/json_writer.h"
 
 #include <cmath>
 
 #include <gtest/gtest.h>
 
-namespace pickplace::apps {
+namespace pickplace::executive {
 namespace {
 
 TEST(JsonWriterTest, NestsObjectsAndArraysWithCommasAndIndentation) {
@@ -36,4 +36,4 @@ TEST(JsonWriterTest, QuotesStringsAndWritesNonFiniteNumbersAsNull) {
 }
 
 }  // namespace
-}  // namespace pickplace::apps
+}  // namespace pickplace::executive

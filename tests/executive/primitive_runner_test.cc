@@ -1,4 +1,4 @@
-#include "apps/primitive_runner.h"
+#include "executive/primitive_runner.h"
 
 #include <algorithm>
 
@@ -10,7 +10,7 @@
 #include "worldmodel/scene_yaml.h"
 #include "worldmodel/world_from_scene.h"
 
-namespace pickplace::apps {
+namespace pickplace::executive {
 namespace {
 
 namespace pm = planning::motion;
@@ -607,4 +607,4 @@ TEST(PrimitiveRunnerTest, AnArmThatStopsFailsThePrimitiveAndTheArmIsReadFromTheJ
 }
 
 }  // namespace
-}  // namespace pickplace::apps
+}  // namespace pickplace::executive

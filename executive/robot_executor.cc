@@ -1,8 +1,8 @@
-#include "apps/robot_executor.h"
+#include "executive/robot_executor.h"
 
 #include <stdexcept>
 
-namespace pickplace::apps {
+namespace pickplace::executive {
 
 namespace pp = planning::pickplace;
 
@@ -66,4 +66,4 @@ void RobotExecutor::Rescan() {
   MakeWorld(std::move(model), knowledge);
 }
 
-}  // namespace pickplace::apps
+}  // namespace pickplace::executive

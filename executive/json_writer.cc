@@ -1,9 +1,9 @@
-#include "apps/json_writer.h"
+#include "executive/json_writer.h"
 
 #include <cmath>
 #include <cstdio>
 
-namespace pickplace::apps {
+namespace pickplace::executive {
 
 std::string JsonWriter::Quote(const std::string& s) {
   std::string out = "\"";
@@ -75,4 +75,4 @@ JsonWriter& JsonWriter::Value(const char* key, const Eigen::Vector3d& v) {
   return EndArray();
 }
 
-}  // namespace pickplace::apps
+}  // namespace pickplace::executive

@@ -6,12 +6,12 @@
 #include <string>
 #include <vector>
 
-#include "apps/primitive_runner.h"
 #include "drivers/ros/live_node.h"
+#include "executive/primitive_runner.h"
 #include "planning/motion/pick_place.h"
 #include "worldmodel/region.h"
 
-namespace pickplace::apps {
+namespace pickplace::executive {
 
 /// What the live node plans with.
 struct LivePlanningOptions {
@@ -45,4 +45,4 @@ struct LivePlanningOptions {
 std::string PlanLiveGoal(drivers::ros1::LivePlanRequest& request,
                          const LivePlanningOptions& options);
 
-}  // namespace pickplace::apps
+}  // namespace pickplace::executive

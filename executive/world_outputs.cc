@@ -1,15 +1,15 @@
-#include "apps/world_outputs.h"
+#include "executive/world_outputs.h"
 
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
 
-#include "apps/json_writer.h"
 #include "drivers/pcd/pcd_io.h"
 #include "drivers/pictures/map_pictures.h"
+#include "executive/json_writer.h"
 #include "worldmodel/pose.h"
 
-namespace pickplace::apps {
+namespace pickplace::executive {
 namespace {
 
 namespace fs = std::filesystem;
@@ -152,4 +152,4 @@ void WriteWorldOutputs(const pipeline::PerceptionResult& r, const worldmodel::Po
                                     (out / "known_objects.png").string());
 }
 
-}  // namespace pickplace::apps
+}  // namespace pickplace::executive

@@ -14,7 +14,7 @@
 #include "planning/motion/pick_place.h"
 #include "worldmodel/world_model.h"
 
-namespace pickplace::apps {
+namespace pickplace::executive {
 
 /// The robot's side of one primitive: what the robot did and saw, for reports.
 struct PrimitiveRecord {
@@ -215,4 +215,4 @@ class PrimitiveRunner {
   int perception_updates_ = 0;
 };
 
-}  // namespace pickplace::apps
+}  // namespace pickplace::executive

@@ -6,7 +6,7 @@
 #include "worldmodel/collision_map.h"
 #include "worldmodel/point_cloud.h"
 
-namespace pickplace::apps {
+namespace pickplace::executive {
 
 /// The world model of a perception result as the JSON document `process` writes (world.json:
 /// table, cabinet parts, horizontal planes, objects, collision map sizes, notes, timings), in
@@ -26,4 +26,4 @@ void WriteWorldOutputs(const pipeline::PerceptionResult& result,
                        const worldmodel::PointCloud& stereo, const std::string& source,
                        const std::string& out);
 
-}  // namespace pickplace::apps
+}  // namespace pickplace::executive
