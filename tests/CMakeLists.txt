@@ -18,6 +18,7 @@ add_subdirectory(segmentation)
 add_subdirectory(pipeline)
 add_subdirectory(planning)
 add_subdirectory(drivers)
+add_subdirectory(executive)
 add_subdirectory(apps)
 
 # The structure check's own scanner tests (the check itself runs in scripts/test.sh and CI).
