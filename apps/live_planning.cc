@@ -75,6 +75,7 @@ std::string PlanLiveGoal(drivers::ros1::LivePlanRequest& request,
   motion.move.max_time_s *= options.time_scale;
   motion.move.simplify_time_s *= options.time_scale;
   RobotExecutor executor(request.robot, options.regions_base, options.runner, motion);
+  executor.runner().ShareTracker(request.tracker);  // the ids the node publishes
   executor.Start();
   try {
     pp::ValidateGoal(goal, executor.world());

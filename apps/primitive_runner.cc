@@ -6,11 +6,10 @@
 #include <cstdio>
 #include <ctime>
 #include <stdexcept>
-#include <tuple>
 
 #include "planning/pickplace/domain_world.h"
-#include "worldmodel/overlap.h"
 #include "worldmodel/robot/pr2_model.h"
+#include "worldmodel/shape.h"
 
 namespace pickplace::apps {
 namespace {
@@ -142,25 +141,6 @@ std::optional<std::string> GateMotion(const pm::CollisionChecker& checker,
   return std::nullopt;
 }
 
-std::vector<std::string> DropSplitPieces(std::vector<worldmodel::ObjectModel>& objects,
-                                         std::vector<int>& match,
-                                         const std::vector<worldmodel::ObjectModel>& known) {
-  std::vector<std::string> notes;
-  for (std::size_t i = objects.size(); i-- > 0;) {
-    if (match[i] >= 0) continue;
-    const Eigen::Vector3d c = objects[i].box.center();
-    std::string inside;
-    for (std::size_t j = 0; j < objects.size() && inside.empty(); ++j) {
-      if (j != i && match[j] >= 0 && objects[j].box.Contains(c)) inside = known[match[j]].id;
-    }
-    if (inside.empty()) continue;
-    notes.push_back("an object seen with its centre inside " + inside + " is taken as part of it");
-    objects.erase(objects.begin() + static_cast<long>(i));
-    match.erase(match.begin() + static_cast<long>(i));
-  }
-  return notes;
-}
-
 std::vector<drivers::ArmStep> ArmStepsOf(const pm::ArmMotion& motion, bool open_first) {
   std::vector<drivers::ArmStep> steps;
   bool holding = !motion.segments.empty() && motion.segments.front().holding;
@@ -187,7 +167,10 @@ std::vector<drivers::ArmStep> ArmStepsOf(const pm::ArmMotion& motion, bool open_
 }
 
 PrimitiveRunner::PrimitiveRunner(drivers::Robot& robot, PrimitiveRunnerParams params)
-    : robot_(robot), params_(std::move(params)), perception_(params_.perception) {
+    : robot_(robot),
+      params_(std::move(params)),
+      perception_(params_.perception),
+      own_tracker_(params_.tracker) {
   ReadJoints(robot_.Joints());
 }
 
@@ -199,36 +182,11 @@ void PrimitiveRunner::ReadJoints(const pipeline::JointState& joints) {
   head_tilt_ = drivers::JointOr(joints, "head_tilt_joint", head_tilt_);
 }
 
-bool PrimitiveRunner::InView(const Eigen::Vector3d& p_base,
-                             const Eigen::Isometry3d& X_base_camera) const {
-  const worldmodel::NarrowStereoIntrinsics k;
-  const Eigen::Vector3d p = X_base_camera.inverse() * p_base;
-  if (p.z() < 0.3) return false;
-  const double u = k.cx + k.focal_px * p.x() / p.z();
-  const double v = k.cy + k.focal_px * p.y() / p.z();
-  const double m = params_.view_margin_px;
-  return u >= m && v >= m && u <= k.width - m && v <= k.height - m;
-}
-
-bool PrimitiveRunner::InHole(const worldmodel::PointCloud& stereo,
-                             const Eigen::Vector3d& p_base) const {
-  if (!stereo.organized() || stereo.points.size() != std::size_t{stereo.width} * stereo.height) {
-    return false;
+const worldmodel::ObjectModel* PrimitiveRunner::FindObject(const std::string& id) const {
+  for (const auto& o : objects_) {
+    if (o.id == id) return &o;
   }
-  const worldmodel::NarrowStereoIntrinsics k;
-  const Eigen::Vector3d p = stereo.X_base_sensor.inverse() * p_base;
-  if (p.z() < 0.3) return false;
-  const int u = static_cast<int>(std::lround(k.cx + k.focal_px * p.x() / p.z()));
-  const int v = static_cast<int>(std::lround(k.cy + k.focal_px * p.y() / p.z()));
-  const int w = params_.hole_window_px;
-  const int width = static_cast<int>(stereo.width), height = static_cast<int>(stereo.height);
-  if (u < 0 || v < 0 || u >= width || v >= height) return false;
-  for (int y = std::max(0, v - w); y <= std::min(height - 1, v + w); ++y) {
-    for (int x = std::max(0, u - w); x <= std::min(width - 1, u + w); ++x) {
-      if (stereo.points[static_cast<std::size_t>(y) * width + x].allFinite()) return false;
-    }
-  }
-  return true;
+  return nullptr;
 }
 
 bool PrimitiveRunner::NoteMissingSweep(const pipeline::SensorFrame& frame,
@@ -252,131 +210,58 @@ worldmodel::WorldModel PrimitiveRunner::Perceive(const pipeline::SensorFrame& fr
     laser_base_ = CroppedBase(*frame.laser, params_.perception);
     laser_origin_base_ = frame.laser->X_base_sensor.translation();
   }
-  // Stable ids: each perceived object takes the id of the known object (seen before, remembered,
-  // or believed where a place set it down) nearest it, within the match distance, nearest pairs
-  // first; one of the other kind (a can seen at the edge of the view, or half hidden, can look
-  // like a box) counts kind_mismatch_m farther. Perception's own ids are not relied on: it reuses
-  // the id of an object that left its view for whatever it sees next.
-  // The objects lost earlier (not seen where they were believed to be) come after the current
-  // ones: matched, they are found again; unmatched, they stay lost.
-  std::vector<worldmodel::ObjectModel> known = objects_;
-  const std::size_t current = known.size();
-  known.insert(known.end(), lost_.begin(), lost_.end());
-  std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
-  for (std::size_t i = 0; i < r.world.objects.size(); ++i) {
-    for (std::size_t k = 0; k < known.size(); ++k) {
-      const bool same_kind =
-          r.world.objects[i].cylinder.has_value() == known[k].cylinder.has_value();
-      const double d = (r.world.objects[i].box.center() - known[k].box.center()).norm();
-      const double limit = slipped_.count(known[k].id) ? params_.slipped_match_distance_m
-                                                       : params_.placed_match_distance_m;
-      if (d <= limit) {
-        pairs.emplace_back(d + (same_kind ? 0.0 : params_.kind_mismatch_m), i, k);
-      }
-    }
-  }
-  std::sort(pairs.begin(), pairs.end());
-  std::vector<int> match(r.world.objects.size(), -1);
-  std::vector<bool> known_matched(known.size(), false);
-  for (const auto& [d, i, k] : pairs) {
-    if (match[i] >= 0 || known_matched[k]) continue;
-    match[i] = static_cast<int>(k);
-    known_matched[k] = true;
-  }
-  const std::vector<std::string> pieces = DropSplitPieces(r.world.objects, match, known);
-  const bool dropped = !pieces.empty();
-  bool renamed = dropped;  // the known objects change
-  r.world.notes.insert(r.world.notes.end(), pieces.begin(), pieces.end());
-  for (std::size_t i = 0; i < r.world.objects.size(); ++i) {
-    auto& o = r.world.objects[i];
-    std::string id;
-    if (match[i] >= 0) {
-      id = known[match[i]].id;
-    } else {
-      id = o.id;  // a new object: perception's id unless it is taken
-      int next = 0;
-      while (known_ids_.count(id)) id = "thing" + std::to_string(next++);
-    }
-    known_ids_.insert(id);
-    if (id != o.id) renamed = true;
-    o.id = id;
-  }
-  // Known objects not seen now: remembered where they were when the camera cannot see that place.
-  bool remembered = false;
-  std::vector<worldmodel::ObjectModel> still_lost;
-  for (std::size_t k = current; k < known.size(); ++k) {
-    if (!known_matched[k]) still_lost.push_back(known[k]);
-  }
-  for (std::size_t k = 0; k < current; ++k) {
-    if (known_matched[k]) continue;
-    const worldmodel::ObjectModel& old = known[k];
-    bool covered = false;  // something else is seen there now
-    for (const auto& o : r.world.objects) {
-      if (worldmodel::Overlaps(o.box, old.box)) covered = true;
-    }
-    const bool in_hole = InHole(frame.stereo, old.box.center());
-    const bool in_view = InView(old.box.center(), frame.stereo.X_base_sensor);
-    // A slipped object is believed where it was picked for the frame taken with the arm still
-    // over it; after that, a frame that sees the place and not the object has lost it (it fell
-    // farther, off the table perhaps).
-    const auto slip = slipped_.find(old.id);
-    const bool slipped = slip != slipped_.end() && (slip->second == 0 || in_hole || !in_view);
-    if (slip != slipped_.end() && !slipped) {
-      r.world.notes.push_back(old.id +
-                              " slipped from the gripper and is not seen on the table where it "
-                              "was picked nor within " +
-                              std::to_string(std::lround(100 * params_.slipped_match_distance_m)) +
-                              " cm of it: lost (it may have fallen off the table)");
-      lost_why_[old.id] = r.world.notes.back();
-      slipped_.erase(slip);
-      still_lost.push_back(old);
-      continue;
-    }
-    // Set down by the arm and not seen since, in a frame that did not look at it (at the edge of
-    // a view that has too little of the table around it to find it on): remembered until a look
-    // at it decides (trial run 172: a box set down right of the cabinet was lost so, for good).
-    const bool unlooked = set_down_.count(old.id) > 0 && looking_at_ != old.id;
-    if (params_.remember_unseen && !covered && (slipped || in_hole || !in_view || unlooked)) {
-      r.world.objects.push_back(old);
-      r.world.notes.push_back(
-          old.id + (slipped   ? " slipped from the gripper and is not seen: believed where it "
-                                "was picked"
-                    : in_hole ? " lies in a hole of the stereo frame: remembered where it was"
-                    : in_view ? " is not seen where it was set down, in a frame that did not look "
-                                "at it: remembered there until a look at it"
-                              : " is out of view: remembered where it was last seen or set down"));
-      remembered = true;
-    } else {
-      r.world.notes.push_back(old.id + " was not seen where it was believed to be");
-      lost_why_[old.id] = r.world.notes.back();
-      still_lost.push_back(old);
-    }
-  }
-  lost_ = std::move(still_lost);
-  for (auto it = lost_why_.begin(); it != lost_why_.end();) {
-    const bool still =
-        std::any_of(lost_.begin(), lost_.end(),
-                    [&](const worldmodel::ObjectModel& o) { return o.id == it->first; });
-    it = still ? std::next(it) : lost_why_.erase(it);
-  }
-  for (auto& [id, frames] : slipped_) ++frames;
-  for (std::size_t k = 0; k < known.size(); ++k) {
-    if (!known_matched[k]) continue;
-    slipped_.erase(known[k].id);  // seen again
-    set_down_.erase(known[k].id);
-  }
+  // Which object is which, and the known ones not perceived: the tracker's.
+  const pipeline::TrackResult tracked =
+      tracker_->Track(r.world.objects, pipeline::TrackerView(frame.stereo, looking_at_));
+  r.world.notes.insert(r.world.notes.end(), tracked.notes.begin(), tracked.notes.end());
   for (std::size_t i = 0; i < r.segmentation.objects.size() && i < r.world.objects.size(); ++i) {
     r.segmentation.objects[i].id = r.world.objects[i].id;
   }
+  CarveKeptSweep(frame, r.world);
+  auto& map = r.world.collision_map;
+  if (tracked.renamed || tracked.remembered) {
+    std::vector<worldmodel::KnownObject> objects = worldmodel::KnownObjectsOf(r.world);
+    const double m = params_.set_down_margin_m;
+    for (auto& k : objects) {
+      if (m <= 0 || !tracked.set_down.count(k.id)) continue;
+      if (const auto* b = std::get_if<worldmodel::OrientedBox>(&k.shape)) {
+        k.shape = worldmodel::OrientedBox(b->pose(), b->half_extents().array() + m);
+      } else if (const auto* c = std::get_if<worldmodel::Cylinder>(&k.shape)) {
+        k.shape = worldmodel::Cylinder(c->pose(), c->radius() + m, c->height() + 2 * m);
+      }
+    }
+    map.SetKnownObjects(objects);
+  }
+  if (tracked.remembered || tracked.dropped) {
+    // The remembered objects' cells belong to them, not to layers 2 and 3.
+    map.SetStereoPoints(CroppedBase(frame.stereo, params_.perception));
+  }
+  if ((tracked.remembered || laser_carved_) && !laser_base_.empty()) {
+    map.SetLaserPoints(laser_base_, laser_origin_base_);
+  }
+  r.world.notes.insert(r.world.notes.end(), frame_notes_.begin(), frame_notes_.end());
+  frame_notes_.clear();
+  objects_ = r.world.objects;
+  const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+  perception_time_s_ += s;
+  perception_cpu_s_ += static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
+  ++perception_updates_;
+  if (seconds) *seconds = s;
+  if (perceived_) perceived_(r, frame);
+  return std::move(r.world);
+}
+
+void PrimitiveRunner::CarveKeptSweep(const pipeline::SensorFrame& frame,
+                                     worldmodel::WorldModel& world) {
   // A kept sweep: the returns of objects that have moved since it was taken are phantoms.
   if (frame.laser) {
-    sweep_objects_ = r.world.objects;
+    sweep_objects_ = world.objects;
     laser_carved_ = false;
   } else if (!laser_base_.empty() && params_.drop_moved_from_kept_sweep) {
     std::vector<worldmodel::Shape> moved;
     for (auto it = sweep_objects_.begin(); it != sweep_objects_.end();) {
       bool stayed = false;
-      for (const auto& o : r.world.objects) {
+      for (const auto& o : world.objects) {
         if (o.id == it->id && (o.box.center() - it->box.center()).norm() <= params_.sweep_moved_m) {
           stayed = true;
         }
@@ -386,8 +271,8 @@ worldmodel::WorldModel PrimitiveRunner::Perceive(const pipeline::SensorFrame& fr
         continue;
       }
       moved.push_back(it->shape());
-      r.world.notes.push_back("the kept laser sweep still showed " + it->id +
-                              " where it was: those returns are dropped");
+      world.notes.push_back("the kept laser sweep still showed " + it->id +
+                            " where it was: those returns are dropped");
       it = sweep_objects_.erase(it);
     }
     if (!moved.empty()) {
@@ -405,37 +290,6 @@ worldmodel::WorldModel PrimitiveRunner::Perceive(const pipeline::SensorFrame& fr
       laser_carved_ = true;
     }
   }
-  auto& map = r.world.collision_map;
-  if (renamed || remembered) {
-    std::vector<worldmodel::KnownObject> objects = worldmodel::KnownObjectsOf(r.world);
-    const double m = params_.set_down_margin_m;
-    for (auto& k : objects) {
-      if (m <= 0 || !set_down_.count(k.id)) continue;
-      if (const auto* b = std::get_if<worldmodel::OrientedBox>(&k.shape)) {
-        k.shape = worldmodel::OrientedBox(b->pose(), b->half_extents().array() + m);
-      } else if (const auto* c = std::get_if<worldmodel::Cylinder>(&k.shape)) {
-        k.shape = worldmodel::Cylinder(c->pose(), c->radius() + m, c->height() + 2 * m);
-      }
-    }
-    map.SetKnownObjects(objects);
-  }
-  if (remembered || dropped) {
-    // The remembered objects' cells belong to them, not to layers 2 and 3.
-    map.SetStereoPoints(CroppedBase(frame.stereo, params_.perception));
-  }
-  if ((remembered || laser_carved_) && !laser_base_.empty()) {
-    map.SetLaserPoints(laser_base_, laser_origin_base_);
-  }
-  r.world.notes.insert(r.world.notes.end(), frame_notes_.begin(), frame_notes_.end());
-  frame_notes_.clear();
-  objects_ = r.world.objects;
-  const double s = std::chrono::duration<double>(Clock::now() - t0).count();
-  perception_time_s_ += s;
-  perception_cpu_s_ += static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
-  ++perception_updates_;
-  if (seconds) *seconds = s;
-  if (perceived_) perceived_(r, frame);
-  return std::move(r.world);
 }
 
 std::optional<Eigen::Isometry3d> PrimitiveRunner::X_base_picked_from() const {
@@ -457,6 +311,112 @@ worldmodel::WorldModel PrimitiveRunner::Rescan() {
   return Perceive(frame, nullptr);
 }
 
+bool PrimitiveRunner::RunArmPrimitive(const planning::hpn::Primitive& primitive,
+                                      const pm::CollisionChecker* gate, PrimitiveRecord& rec,
+                                      pipeline::SensorFrame& frame) {
+  bool sensed = false;
+  auto fail = [&](std::string why) {
+    rec.success = false;
+    rec.message = std::move(why);
+  };
+  const std::string& name = primitive.name;
+  const bool pick = name == pp::kPickPrimitive;
+  const pm::ArmMotion& motion = Binding<pm::ArmMotion>(
+      primitive, pick ? pp::kPickMotionSuggestor : pp::kPlaceMotionSuggestor);
+  const std::string id = primitive.args.empty() ? "" : primitive.args[0];
+  rec.handled = id;
+  const worldmodel::ObjectModel* object = pick ? FindObject(id) : nullptr;
+  pm::ArmMotion sent;  // what goes to the robot
+  if (motion.status != pm::MotionStatus::kSolved) {
+    fail(std::string("the motion is not solved (") + pm::MotionStatusName(motion.status) + ")");
+  } else if (pick && arm_.held) {
+    fail("the gripper already holds " + arm_.held->id);
+  } else if (pick && object == nullptr) {
+    fail("no object '" + id + "' in the world model to pick");
+  } else if (!pick && (!arm_.held || arm_.held->id != id)) {
+    fail("the gripper does not hold " + id);
+  } else {
+    sent = motion;
+    if (motion_fault_ && motion_fault_(primitive, &sent)) rec.motion_corrupted = true;
+    std::set<std::string> movable;
+    for (const auto& o : objects_) {
+      if (o.movable) movable.insert(o.id);
+    }
+    if (arm_.held) movable.erase(arm_.held->id);
+    const std::optional<std::string> refused =
+        gate ? GateMotion(*gate, arm_, sent, movable, gate_resolution_m_) : std::nullopt;
+    if (refused) {
+      rec.gate_rejected = true;
+      fail("the safety gate refused the motion: " + *refused);
+    }
+  }
+  if (rec.success) {
+    const worldmodel::ObjectModel picked = object ? *object : worldmodel::ObjectModel{};
+    const bool open_first = arm_.gripper_opening_m < worldmodel::kGripperMaxOpening - 1e-3;
+    drivers::ArmResult result = robot_.RunArm(ArmStepsOf(sent, open_first));
+    frame = std::move(result.frame);
+    sensed = true;
+    rec.contacts = result.contacts;
+    rec.robot_s = result.duration_s;
+    rec.message = result.message;
+    rec.arm_status = result.status;
+    NoteMissingSweep(frame, &rec.notes);
+    const bool stopped = result.status == drivers::ArmStatus::kStopped;
+    if (stopped) rec.notes.push_back("the arm stopped part-way: its state read from the joints");
+    if (result.status == drivers::ArmStatus::kRejected) {
+      fail("the robot rejected the motion: " + result.message);
+    } else if (pick) {
+      if (result.holding) {
+        picked_ = picked;
+        tracker_->Picked(id);
+        if (motion.grasp) {
+          arm_.held = pm::PickPlacePlanner::Held(picked, *motion.grasp);
+        } else {
+          const Eigen::Isometry3d X_base_tool =
+              worldmodel::RightArmToolPose(arm_.torso_m, drivers::RightArmFromJoints(frame.joints));
+          arm_.held =
+              pm::HeldObject{id, worldmodel::TransformShape(picked.shape(), X_base_tool.inverse())};
+        }
+        if (stopped) fail("the arm stopped holding " + id + ": " + result.message);
+      } else if (stopped) {
+        fail("the arm stopped before grasping " + id + ": " + result.message);
+      } else {
+        if (result.status == drivers::ArmStatus::kDone) {
+          // The gripper closed on the object and lost it: it slipped and fell.
+          rec.notes.push_back(tracker_->Slipped(id));
+        }
+        fail("the grasp of " + id + " failed: " + result.message);
+      }
+    } else {
+      if (result.holding) {
+        fail(stopped ? "the arm stopped before releasing " + id + ": " + result.message
+                     : "the gripper still holds " + id + " after the place");
+      } else {
+        if (stopped) fail("the arm stopped after releasing " + id + ": " + result.message);
+        if (picked_ && picked_->id == id) {
+          // The model as picked, moved to where the place set it down.
+          worldmodel::ObjectModel moved = *picked_;
+          const Eigen::Isometry3d X_new_old =
+              motion.X_base_object_placed * pm::ObjectPose(*picked_).inverse();
+          moved.box =
+              worldmodel::OrientedBox(X_new_old * moved.box.pose(), moved.box.half_extents());
+          if (moved.cylinder) {
+            moved.cylinder =
+                worldmodel::Cylinder(X_new_old * moved.cylinder->pose(), moved.cylinder->radius(),
+                                     moved.cylinder->height());
+          }
+          tracker_->SetDown(moved);
+        }
+        arm_.held.reset();
+      }
+    }
+    if (!rec.contacts.empty()) {
+      rec.message += (rec.message.empty() ? "" : "; ") + ContactSummary(rec.contacts);
+    }
+  }
+  return sensed;
+}
+
 planning::hpn::ExecutionResult PrimitiveRunner::Execute(const planning::hpn::Primitive& primitive,
                                                         worldmodel::WorldModel* world,
                                                         const pm::CollisionChecker* gate) {
@@ -470,12 +430,6 @@ planning::hpn::ExecutionResult PrimitiveRunner::Execute(const planning::hpn::Pri
     rec.success = false;
     rec.message = std::move(why);
   };
-  auto find = [&](const std::string& id) -> const worldmodel::ObjectModel* {
-    for (const auto& o : objects_) {
-      if (o.id == id) return &o;
-    }
-    return nullptr;
-  };
   const std::string& name = primitive.name;
   if (name == pp::kScanPrimitive) {
     frame = robot_.Scan();
@@ -488,7 +442,7 @@ planning::hpn::ExecutionResult PrimitiveRunner::Execute(const planning::hpn::Pri
     }
   } else if (name == pp::kLookPrimitive) {
     const std::string id = primitive.args.empty() ? "" : primitive.args[0];
-    const worldmodel::ObjectModel* o = find(id);
+    const worldmodel::ObjectModel* o = FindObject(id);
     if (o == nullptr) {
       fail("no object '" + id + "' in the world model to look at");
     } else {
@@ -496,114 +450,15 @@ planning::hpn::ExecutionResult PrimitiveRunner::Execute(const planning::hpn::Pri
       frame = robot_.LookAt(centre);
       sensed = true;
       rec.message = "looked at " + id;
-      if (InHole(frame.stereo, centre)) {
+      if (pipeline::InStereoHole(frame.stereo, centre, worldmodel::NarrowStereoIntrinsics{},
+                                 params_.tracker.hole_window_px)) {
         rec.notes.push_back("the stereo frame has a hole where " + id +
                             " is: remembered, to be looked at again");
         fail("looked at " + id + ", but the stereo frame has no returns where it is (a hole)");
       }
     }
   } else if (name == pp::kPickPrimitive || name == pp::kPlacePrimitive) {
-    const bool pick = name == pp::kPickPrimitive;
-    const pm::ArmMotion& motion = Binding<pm::ArmMotion>(
-        primitive, pick ? pp::kPickMotionSuggestor : pp::kPlaceMotionSuggestor);
-    const std::string id = primitive.args.empty() ? "" : primitive.args[0];
-    rec.handled = id;
-    const worldmodel::ObjectModel* object = pick ? find(id) : nullptr;
-    pm::ArmMotion sent;  // what goes to the robot
-    if (motion.status != pm::MotionStatus::kSolved) {
-      fail(std::string("the motion is not solved (") + pm::MotionStatusName(motion.status) + ")");
-    } else if (pick && arm_.held) {
-      fail("the gripper already holds " + arm_.held->id);
-    } else if (pick && object == nullptr) {
-      fail("no object '" + id + "' in the world model to pick");
-    } else if (!pick && (!arm_.held || arm_.held->id != id)) {
-      fail("the gripper does not hold " + id);
-    } else {
-      sent = motion;
-      if (motion_fault_ && motion_fault_(primitive, &sent)) rec.motion_corrupted = true;
-      std::set<std::string> movable;
-      for (const auto& o : objects_) {
-        if (o.movable) movable.insert(o.id);
-      }
-      if (arm_.held) movable.erase(arm_.held->id);
-      const std::optional<std::string> refused =
-          gate ? GateMotion(*gate, arm_, sent, movable, gate_resolution_m_) : std::nullopt;
-      if (refused) {
-        rec.gate_rejected = true;
-        fail("the safety gate refused the motion: " + *refused);
-      }
-    }
-    if (rec.success) {
-      const worldmodel::ObjectModel picked = object ? *object : worldmodel::ObjectModel{};
-      const bool open_first = arm_.gripper_opening_m < worldmodel::kGripperMaxOpening - 1e-3;
-      drivers::ArmResult result = robot_.RunArm(ArmStepsOf(sent, open_first));
-      frame = std::move(result.frame);
-      sensed = true;
-      rec.contacts = result.contacts;
-      rec.robot_s = result.duration_s;
-      rec.message = result.message;
-      rec.arm_status = result.status;
-      NoteMissingSweep(frame, &rec.notes);
-      const bool stopped = result.status == drivers::ArmStatus::kStopped;
-      if (stopped) rec.notes.push_back("the arm stopped part-way: its state read from the joints");
-      if (result.status == drivers::ArmStatus::kRejected) {
-        fail("the robot rejected the motion: " + result.message);
-      } else if (pick) {
-        if (result.holding) {
-          picked_ = picked;
-          objects_.erase(
-              std::remove_if(objects_.begin(), objects_.end(),
-                             [&](const worldmodel::ObjectModel& m) { return m.id == id; }),
-              objects_.end());
-          if (motion.grasp) {
-            arm_.held = pm::PickPlacePlanner::Held(picked, *motion.grasp);
-          } else {
-            const Eigen::Isometry3d X_base_tool = worldmodel::RightArmToolPose(
-                arm_.torso_m, drivers::RightArmFromJoints(frame.joints));
-            arm_.held = pm::HeldObject{
-                id, worldmodel::TransformShape(picked.shape(), X_base_tool.inverse())};
-          }
-          if (stopped) fail("the arm stopped holding " + id + ": " + result.message);
-        } else if (stopped) {
-          fail("the arm stopped before grasping " + id + ": " + result.message);
-        } else {
-          if (result.status == drivers::ArmStatus::kDone) {
-            // The gripper closed on the object and lost it: it slipped and fell.
-            slipped_[id] = 0;
-            rec.notes.push_back(id +
-                                " slipped from the gripper: nothing is held; believed where it "
-                                "was picked until perception sees it again");
-          }
-          fail("the grasp of " + id + " failed: " + result.message);
-        }
-      } else {
-        if (result.holding) {
-          fail(stopped ? "the arm stopped before releasing " + id + ": " + result.message
-                       : "the gripper still holds " + id + " after the place");
-        } else {
-          if (stopped) fail("the arm stopped after releasing " + id + ": " + result.message);
-          if (picked_ && picked_->id == id) {
-            // The model as picked, moved to where the place set it down.
-            worldmodel::ObjectModel moved = *picked_;
-            const Eigen::Isometry3d X_new_old =
-                motion.X_base_object_placed * pm::ObjectPose(*picked_).inverse();
-            moved.box =
-                worldmodel::OrientedBox(X_new_old * moved.box.pose(), moved.box.half_extents());
-            if (moved.cylinder) {
-              moved.cylinder =
-                  worldmodel::Cylinder(X_new_old * moved.cylinder->pose(), moved.cylinder->radius(),
-                                       moved.cylinder->height());
-            }
-            objects_.push_back(moved);
-            set_down_.insert(id);
-          }
-          arm_.held.reset();
-        }
-      }
-      if (!rec.contacts.empty()) {
-        rec.message += (rec.message.empty() ? "" : "; ") + ContactSummary(rec.contacts);
-      }
-    }
+    sensed = RunArmPrimitive(primitive, gate, rec, frame);
   } else {
     throw std::invalid_argument("PrimitiveRunner: unknown primitive '" + name + "'");
   }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "drivers/robot.h"
+#include "pipeline/object_tracker.h"
 #include "pipeline/perception.h"
 #include "planning/hpn/executor.h"
 #include "planning/hpn/operator.h"
@@ -41,22 +42,8 @@ struct PrimitiveRecord {
 /// Parameters of the runner; printed in reports.
 struct PrimitiveRunnerParams {
   pipeline::PerceptionParams perception;
-  /// A perceived object within this distance of a known object (seen before, or believed where
-  /// the robot set it down) is that object and keeps its id, metres; nearest pairs first, a known
-  /// object of the other kind (round or not) counting kind_mismatch_m farther.
-  double placed_match_distance_m = 0.05;
-  double kind_mismatch_m = 0.03;
-  /// An object that slipped from the gripper fell somewhere under the lift: the object perceived
-  /// nearest where it was picked, within this distance, is it (metres).
-  double slipped_match_distance_m = 0.15;
-  /// Objects the camera cannot see now (outside its view) are remembered where they were last
-  /// seen, rather than forgotten.
-  bool remember_unseen = true;
-  /// Pixels of margin inside the image for an object's centre to count as in view.
-  double view_margin_px = 20.0;
-  /// A known object whose centre projects into a window of this half size (pixels) without a
-  /// single stereo return lies in a hole of the frame: it is remembered, not forgotten.
-  int hole_window_px = 8;
+  /// Which perceived object is which, and what became of those not perceived.
+  pipeline::ObjectTrackerParams tracker;
   /// A kept laser sweep (the newer one did not arrive) still shows the objects where they were
   /// when it was taken. An object that has moved more than this since (or is held now) leaves
   /// its old returns behind as phantom laser cells; they are dropped from the kept sweep, within
@@ -69,15 +56,6 @@ struct PrimitiveRunnerParams {
   /// of where it truly is.
   double set_down_margin_m = 0.01;
 };
-
-/// Perception's split pieces: of `objects` (one frame's detections; match[i] the index into
-/// `known` of the known object detection i was found again as, or -1 for a new one), removes each
-/// new one whose centre lies inside the box of one found again (two solids cannot stand one inside
-/// the other: the segmentation split it off), and its entry of `match`. Returns a note for each
-/// ("an object seen with its centre inside thing1 is taken as part of it").
-std::vector<std::string> DropSplitPieces(std::vector<worldmodel::ObjectModel>& objects,
-                                         std::vector<int>& match,
-                                         const std::vector<worldmodel::ObjectModel>& known);
 
 /// Converts a planned pick or place (motion::ArmMotion) into robot steps: its segments in order,
 /// the gripper closed where the motion starts holding the object and opened where it stops; a
@@ -102,10 +80,11 @@ std::optional<std::string> GateMotion(const planning::motion::CollisionChecker& 
 /// (DESIGN.md section 2: a Robot followed by Perception): ScanPrimitive scans, LookPrimitive
 /// points the head at the object's perceived centre, PickPrimitive and PlacePrimitive run the
 /// motion bound by SuggestPickMotion / SuggestPlaceMotion. Keeps what the robot knows of itself
-/// (the arm, the gripper, the object it holds and in what grasp) and keeps object ids stable
-/// across updates: an object set down keeps its id where perception sees it anew, and objects
-/// out of the camera's view are remembered (the collision map is rebuilt with them). Never reads
-/// ground truth. Non-copyable; keeps a reference to the robot.
+/// (the arm, the gripper, the object it holds and in what grasp); which object is which is the
+/// pipeline::ObjectTracker's, told what the robot picked, set down or let slip: an object set
+/// down keeps its id where perception sees it anew, and objects out of the camera's view are
+/// remembered (the collision map is rebuilt with them). Never reads ground truth. Non-copyable;
+/// keeps a reference to the robot.
 class PrimitiveRunner {
  public:
   PrimitiveRunner(drivers::Robot& robot, PrimitiveRunnerParams params = {});
@@ -142,6 +121,11 @@ class PrimitiveRunner {
   /// The resolution of the gate's dense check, metres (the planner's move check by default).
   void SetGateResolution(double resolution_m) { gate_resolution_m_ = resolution_m; }
 
+  /// Tracks objects with `tracker` (and its parameters) instead of a tracker of its own made from
+  /// params().tracker: the live node's, so that the ids it publishes are the ones planning uses.
+  /// Call before Start; `tracker` must outlive the runner.
+  void ShareTracker(pipeline::ObjectTracker& tracker) { tracker_ = &tracker; }
+
   /// A final scan (laser sweep and stereo frame) and perception update, without a primitive.
   worldmodel::WorldModel Rescan();
 
@@ -157,7 +141,7 @@ class PrimitiveRunner {
   const std::vector<PrimitiveRecord>& records() const { return records_; }
   /// The objects the world model has lost (not seen where they were believed to be, or slipped
   /// and not seen since), with the note that says why, by id.
-  const std::map<std::string, std::string>& lost() const { return lost_why_; }
+  std::map<std::string, std::string> lost() const { return tracker_->lost(); }
   /// Wall-clock seconds in perception updates so far (Start included).
   double perception_time_s() const { return perception_time_s_; }
   /// Process CPU time of the perception updates (and id keeping), seconds.
@@ -167,11 +151,16 @@ class PrimitiveRunner {
 
  private:
   worldmodel::WorldModel Perceive(const pipeline::SensorFrame& frame, double* seconds);
+  /// With a new sweep in `frame`, keeps the objects as it shows them; with a kept one, drops from
+  /// laser_base_ the returns of those that have moved since it was taken, a note for each in
+  /// `world` (drop_moved_from_kept_sweep).
+  void CarveKeptSweep(const pipeline::SensorFrame& frame, worldmodel::WorldModel& world);
+  /// Runs a pick or place primitive (Execute); returns whether the robot sent a frame back.
+  bool RunArmPrimitive(const planning::hpn::Primitive& primitive,
+                       const planning::motion::CollisionChecker* gate, PrimitiveRecord& rec,
+                       pipeline::SensorFrame& frame);
+  const worldmodel::ObjectModel* FindObject(const std::string& id) const;
   void ReadJoints(const pipeline::JointState& joints);
-  bool InView(const Eigen::Vector3d& p_base, const Eigen::Isometry3d& X_base_camera) const;
-  /// True when the stereo frame has no return at all around where `p_base` projects (a hole):
-  /// the camera did not see that place.
-  bool InHole(const worldmodel::PointCloud& stereo, const Eigen::Vector3d& p_base) const;
   /// Notes a frame whose laser sweep did not arrive; false when there is no earlier sweep.
   bool NoteMissingSweep(const pipeline::SensorFrame& frame, std::vector<std::string>* notes);
 
@@ -182,24 +171,15 @@ class PrimitiveRunner {
   MotionFault motion_fault_;
   double gate_resolution_m_ = planning::motion::MoveParams{}.check_resolution_m;
   bool have_sweep_ = false;  // a laser sweep has arrived
-  /// Objects that slipped from the gripper: believed where they were picked (the arm over them
-  /// may hide them) until perception sees them again.
-  std::map<std::string, int> slipped_;  // and the frames perceived since the slip
-  /// Objects believed where a place set them down, not seen since.
-  std::set<std::string> set_down_;
+  pipeline::ObjectTracker own_tracker_;
+  pipeline::ObjectTracker* tracker_ = &own_tracker_;  // own_tracker_ or a shared one
   /// The object the frame being perceived looked at (LookPrimitive), else empty.
   std::string looking_at_;
   std::vector<std::string> frame_notes_;  // notes of the current frame, for the world model
   planning::motion::RobotState arm_;
   double head_pan_ = 0.0;
   double head_tilt_ = 0.0;
-  std::vector<worldmodel::ObjectModel> objects_;
-  /// Known objects that were not seen where they were believed to be (a view blocked for one
-  /// frame, a segmentation that missed them): an object seen there again takes its id back, so
-  /// that the goal's objects keep their names.
-  std::vector<worldmodel::ObjectModel> lost_;
-  std::map<std::string, std::string> lost_why_;  // lost_'s ids and why
-  std::set<std::string> known_ids_;              // every id handed out so far
+  std::vector<worldmodel::ObjectModel> objects_;  // the last world model's
   /// The picked object's model at the time of the pick.
   std::optional<worldmodel::ObjectModel> picked_;
   std::vector<Eigen::Vector3d> laser_base_;  // the last sweep, cropped, base_link

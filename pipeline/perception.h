@@ -51,8 +51,11 @@ struct PerceptionResult {
 };
 
 /// The perception pipeline: crop -> filter -> segmentation -> collision map, in one call
-/// (DESIGN.md section 2). Keeps the previous objects so that ids survive updates, and the last
-/// laser sweep so that a stereo-only frame still has a laser layer. Non-copyable.
+/// (DESIGN.md section 2). Keeps the last frame's objects, so that an object that stays put keeps
+/// its id (a frame-to-frame label: SegmentScene's `previous`), and the last laser sweep so that a
+/// stereo-only frame still has a laser layer. Which object is which across views, picks and places
+/// (object permanence) is not decided here but by pipeline::ObjectTracker, which takes these
+/// labels only as the names of new objects. Non-copyable.
 class Perception {
  public:
   explicit Perception(PerceptionParams params = {});
@@ -68,7 +71,7 @@ class Perception {
 
  private:
   PerceptionParams params_;
-  std::vector<worldmodel::ObjectModel> previous_objects_;
+  std::vector<worldmodel::ObjectModel> previous_objects_;  ///< the last frame's, for the labels
   std::optional<worldmodel::TableModel> last_table_;
   std::optional<worldmodel::CabinetModel> last_cabinet_;
   std::optional<worldmodel::PointCloud> last_laser_;

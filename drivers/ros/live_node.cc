@@ -118,7 +118,8 @@ class LiveNode : public LiveRobot {
         tf_(::ros::Duration(30.0)),
         listener_(tf_, nh_),
         assembler_(tf_, ScanAssemblerParams(options_)),
-        perception_(std::make_unique<pipeline::Perception>(options_.perception)) {
+        perception_(std::make_unique<pipeline::Perception>(options_.perception)),
+        tracker_(options_.tracker) {
     pnh_.param("dump_dir", options_.dump_dir, options_.dump_dir);
     pnh_.param("laser_cloud_topic", options_.laser_cloud_topic, options_.laser_cloud_topic);
     pnh_.param("tf_wait", options_.tf_wait_s, options_.tf_wait_s);
@@ -520,7 +521,7 @@ class LiveNode : public LiveRobot {
                               msg.data = dot;
                               plan_pub_.publish(msg);
                             },
-                            [this](const std::string& status) { PublishStatus(status); }};
+                            [this](const std::string& status) { PublishStatus(status); }, tracker_};
     std::string status;
     try {
       WaitForArmJoints(kArmJointsWaitS);
@@ -577,6 +578,7 @@ class LiveNode : public LiveRobot {
     {
       std::lock_guard<std::mutex> lock(state_mutex_);
       perception_ = std::make_unique<pipeline::Perception>(options_.perception);
+      tracker_.Reset();
       last_.reset();
       last_stereo_.reset();
     }
@@ -624,6 +626,13 @@ class LiveNode : public LiveRobot {
       return;
     }
     const auto t1 = Clock::now();
+    // The ids planning uses (it tracks with the same tracker), and the objects out of view.
+    const pipeline::TrackResult tracked =
+        tracker_.Track(r.world.objects, pipeline::TrackerView(frame.stereo));
+    r.world.notes.insert(r.world.notes.end(), tracked.notes.begin(), tracked.notes.end());
+    if (tracked.renamed || tracked.remembered) {
+      r.world.collision_map.SetKnownObjects(worldmodel::KnownObjectsOf(r.world));
+    }
     map_pub_.publish(CollisionMapToPointCloud2(r.world.collision_map, job.msg->header.stamp));
     const auto t2 = Clock::now();
     objects_pub_.publish(WorldMarkers(r.world, job.msg->header.stamp));
@@ -694,6 +703,8 @@ class LiveNode : public LiveRobot {
 
   std::mutex state_mutex_;
   std::unique_ptr<pipeline::Perception> perception_;
+  // Thread-safe on its own: Process tracks with it, and so does planning (LivePlanRequest).
+  pipeline::ObjectTracker tracker_;
   std::optional<pipeline::PerceptionResult> last_;
   std::shared_ptr<const worldmodel::PointCloud> last_stereo_;
 

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include "drivers/robot.h"
+#include "pipeline/object_tracker.h"
 #include "pipeline/perception.h"
 #include "worldmodel/point_cloud.h"
 
@@ -39,6 +40,8 @@ struct LiveNodeOptions {
   double command_timeout_s = 10.0;
   double sensor_timeout_s = 20.0;
   pipeline::PerceptionParams perception;
+  /// The object tracker's, whose ids the node publishes and planning uses.
+  pipeline::ObjectTrackerParams tracker;
   bool quiet = false;
 };
 
@@ -101,6 +104,9 @@ struct LivePlanRequest {
   std::function<void(const std::string& dot)> publish_tree;
   /// Publishes a status line on /pickplace/plan_status (latched).
   std::function<void(const std::string& status)> publish_status;
+  /// The node's object tracker: planning tracks the robot's frames with it too
+  /// (apps::PrimitiveRunner::ShareTracker), so that the ids the node publishes are planning's.
+  pipeline::ObjectTracker& tracker;
 };
 
 /// What apps/ wires into the node (drivers/ros cannot depend on apps/).
@@ -126,7 +132,8 @@ struct LiveNodeHooks {
 /// Runs the live node until ROS shuts down (SIGINT, rosnode kill) or max_updates updates:
 /// subscribes to the stereo cloud, the tilt laser (scans assembled into sweeps with tf, or an
 /// assembled cloud), joint states and tf; for every stereo cloud (the newest, when the node is
-/// busy) runs Perception::Update with the latest sweep and publishes /pickplace/collision_map
+/// busy) runs Perception::Update with the latest sweep, tracks the objects
+/// (pipeline::ObjectTracker, shared with planning) and publishes /pickplace/collision_map
 /// (PointCloud2: x, y, z, layer), /pickplace/objects (MarkerArray) and /pickplace/world
 /// (std_msgs/String, latched); offers ~dump_collision_map and ~reset (std_srvs/Trigger); plans
 /// goals from /pickplace/goal off the callback threads (LiveNodeHooks::plan_goal), publishing

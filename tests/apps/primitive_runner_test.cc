@@ -77,35 +77,6 @@ TEST(ArmStepsOfTest, GripperClosesWhereHoldingStartsAndOpensWhereItStops) {
   EXPECT_EQ(kinds(ArmStepsOf(departing, true)), "depart move open approach grasp lift");
 }
 
-TEST(DropSplitPiecesTest, ANewObjectCentredInsideOneFoundAgainIsDropped) {
-  const auto box_at = [](const std::string& id, double x, double y, double half) {
-    worldmodel::ObjectModel o;
-    o.id = id;
-    o.box = worldmodel::OrientedBox(Eigen::Isometry3d(Eigen::Translation3d(x, y, 0.79)),
-                                    Eigen::Vector3d(half, half, 0.035));
-    return o;
-  };
-  const std::vector<worldmodel::ObjectModel> known = {box_at("thing1", 0.69, -0.73, 0.03)};
-  // Found again as thing1; a piece 1.8 cm off (inside it); an object beside it (outside).
-  std::vector<worldmodel::ObjectModel> objects = {box_at("thing0", 0.691, -0.733, 0.03),
-                                                  box_at("thing1", 0.679, -0.720, 0.02),
-                                                  box_at("thing2", 0.691, -0.66, 0.03)};
-  std::vector<int> match = {0, -1, -1};
-  const auto notes = DropSplitPieces(objects, match, known);
-  ASSERT_EQ(notes.size(), 1u);
-  EXPECT_EQ(notes[0], "an object seen with its centre inside thing1 is taken as part of it");
-  ASSERT_EQ(objects.size(), 2u);
-  EXPECT_EQ(objects[0].id, "thing0");
-  EXPECT_EQ(objects[1].id, "thing2");
-  EXPECT_EQ(match, (std::vector<int>{0, -1}));
-  // Two new objects, one inside the other: neither was found again, both stay.
-  std::vector<worldmodel::ObjectModel> fresh = {box_at("a", 0.69, -0.73, 0.03),
-                                                box_at("b", 0.70, -0.73, 0.02)};
-  std::vector<int> none = {-1, -1};
-  EXPECT_TRUE(DropSplitPieces(fresh, none, known).empty());
-  EXPECT_EQ(fresh.size(), 2u);
-}
-
 // The closed loop on the swap scene with primitives of its own (motions planned here with the
 // motion planner on the perceived world, as the domain's suggestors would): scan, look, pick the
 // box, park it, look again. Checked against the simulator's truth.
@@ -357,7 +328,7 @@ TEST(PrimitiveRunnerTest, SlipsStopsAndMissingSweepsAreFailuresWithReasonsOrNote
   const worldmodel::ObjectModel* box = world.FindObject("thing1");
   ASSERT_NE(box, nullptr);
   EXPECT_LT((box->box.center().head<2>() - box_before.head<2>()).norm(),
-            PrimitiveRunnerParams{}.slipped_match_distance_m);
+            PrimitiveRunnerParams{}.tracker.slipped_match_distance_m);
   EXPECT_LT((box->box.center().head<2>() - TrueCentreInBase(sim, "thing1").head<2>()).norm(),
             0.015);
   ASSERT_EQ(sim.fired_faults().size(), 2u);
@@ -478,7 +449,7 @@ TEST(PrimitiveRunnerTest, AnObjectMissedForAFrameTakesItsIdBackWhenSeenAgain) {
 }
 
 // A box set down in the cabinet beside loc_front that the frames after the place do not see (as
-// one at the edge of a view with too little table around it, trial run 172 of seed 1) is
+// one at the edge of a view with too little table around it) is
 // remembered where it was set down, with a note, through a look at the can that has the spot in
 // view; a look at the box itself that does not see it either loses it.
 TEST(PrimitiveRunnerTest, ASetDownObjectUnseenIsRememberedUntilALookAtIt) {

@@ -1,5 +1,6 @@
 pickplace_test(pipeline_test
   SOURCES
+    object_tracker_test.cc
     perception_test.cc
     scene_comparison_test.cc
   LIBS pickplace::pipeline pickplace::drivers)
