@@ -81,6 +81,7 @@ std::string PlanLiveGoal(drivers::ros1::LivePlanRequest& request,
   } catch (const std::invalid_argument& e) {
     return std::string("bad goal: ") + e.what();
   }
+  session->executor().runner().ShareTracker(request.tracker);  // the ids the node publishes
   try {
     session->Start();
   } catch (const std::invalid_argument& e) {
