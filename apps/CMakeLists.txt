@@ -5,8 +5,9 @@ target_include_directories(pickplace_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pickplace_cli PUBLIC Eigen3::Eigen)
 pickplace_warnings(pickplace_cli)
 
-add_executable(pickplace main.cc plan_motion_command.cc process_command.cc run_command.cc
-                         segment_command.cc simulate_command.cc trials_command.cc)
+add_executable(pickplace main.cc params_command.cc plan_motion_command.cc process_command.cc
+                         profile_option.cc run_command.cc segment_command.cc simulate_command.cc
+                         trials_command.cc)
 target_link_libraries(pickplace PRIVATE pickplace_cli pickplace::executive)
 target_compile_definitions(pickplace PRIVATE PICKPLACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 pickplace_warnings(pickplace)

@@ -12,6 +12,8 @@ int RunCheckScene(const std::vector<std::string>& args);
 int RunProcess(const std::vector<std::string>& args);
 int RunSegment(const std::vector<std::string>& args);
 int RunPlanMotion(const std::vector<std::string>& args);
+/// The parameter profile as YAML (params_command.cc).
+int RunParams(const std::vector<std::string>& args);
 /// The main job: HPN in the simulated world, closed loop (run_command.cc).
 int RunRun(const std::vector<std::string>& args);
 /// The task N times with seeded variation and injected faults (trials_command.cc).

@@ -5,6 +5,7 @@
 
 #include "apps/cli.h"
 #include "apps/commands.h"
+#include "apps/profile_option.h"
 #include "drivers/ros/live_node.h"
 #include "drivers/ros/ros_init.h"
 #include "executive/json_writer.h"
@@ -52,7 +53,9 @@ int RunLive(const std::vector<std::string>& args) {
   p.AddOption("stats", "FILE", "write the latency and throughput figures as JSON on exit");
   p.AddOption("scene", "FILE", "scene file whose named regions goals refer to", DefaultScenePath());
   p.AddFlag("execute", "send planned primitives to the controllers (default: only publish them)");
-  p.AddOption("max-replans", "N", "replans allowed while executing a goal", "5");
+  p.AddOption("max-replans", "N",
+              "replans allowed while executing a goal (default: the profile's, 5)");
+  AddProfileOption(p);
   p.AddOption("seed", "N", "seed of the motion planner", "1");
   p.AddOption("time-scale", "F",
               "multiply the motion planners' time limits and the waits for controllers, "
@@ -85,10 +88,12 @@ int RunLive(const std::vector<std::string>& args) {
 
   LivePlanningOptions planning;
   planning.regions_base = worldmodel::RegionsInBase(worldmodel::LoadScene(p.Get("scene")));
-  // As `pickplace run`: laser returns of a known object's faces scatter past the default margin.
-  planning.runner.perception.collision_map.laser_known_margin_m = 0.047;
-  planning.motion.move.seed = static_cast<unsigned>(p.GetUint("seed"));
-  planning.max_replans = static_cast<int>(p.GetUint("max-replans"));
+  planning.profile = ProfileOption(p);
+  if (p.Has("max-replans")) {
+    planning.profile.hpn.max_replans = static_cast<int>(p.GetUint("max-replans"));
+  }
+  planning.profile.motion.move.seed = static_cast<unsigned>(p.GetUint("seed"));
+  options.perception = planning.profile.runner.perception;
   planning.time_scale = time_scale;
 
   drivers::ros1::LiveNodeHooks hooks;

@@ -31,6 +31,8 @@ const Command kCommands[] = {
     {"check-scene", "validate a scene file and summarise it", pickplace::apps::RunCheckScene},
     {"plan-motion", "plan one pick or place motion in a scene; write motion.json and motion.png",
      pickplace::apps::RunPlanMotion},
+    {"params", "print the parameter profile (the tuned defaults, or a file's overrides) as YAML",
+     pickplace::apps::RunParams},
 #ifdef PICKPLACE_WITH_ROS
     {"live", "ROS node: keep the world model and collision map up to date from the PR2's sensors",
      pickplace::apps::RunLive},

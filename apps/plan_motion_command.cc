@@ -8,6 +8,7 @@
 
 #include "apps/cli.h"
 #include "apps/commands.h"
+#include "apps/profile_option.h"
 #include "drivers/pictures/map_pictures.h"
 #include "drivers/sim/simulated_pr2.h"
 #include "executive/json_writer.h"
@@ -20,6 +21,7 @@
 namespace pickplace::apps {
 
 using executive::JsonWriter;
+using executive::WriteProfileJson;
 namespace {
 
 namespace fs = std::filesystem;
@@ -75,6 +77,7 @@ struct MotionRequest {
   std::string region_name;    // the region placed into (places only)
   std::set<std::string> protect;
   pm::PickPlaceParams params;
+  const executive::Profile* profile = nullptr;  // the parameters it ran with
   pm::RobotState start;
   std::vector<worldmodel::Region> regions;
   bool quiet = false;
@@ -148,6 +151,7 @@ void WriteMotionHead(JsonWriter& j, const MotionRequest& q, const pm::ArmMotion&
   j.Value("approach_min_m", q.params.approach.min_length_m);
   j.Value("sphere_padding_m", q.params.checker.robot.padding_m);
   j.EndObject();
+  if (q.profile) WriteProfileJson(j, "profile", *q.profile);
 }
 
 // motion.json (what the motion sweeps through, segment by segment: trajectory validity) and the
@@ -251,12 +255,14 @@ int RunPlanMotion(const std::vector<std::string>& args) {
   p.AddOption("place", "OBJECT", "plan a place of this object, as if held (with --region)");
   p.AddOption("region", "REGION", "where to place it: a region of the scene");
   p.AddOption("protect", "IDS", "comma-separated objects the motion must not pass through");
-  p.AddOption("planner", "NAME", "the OMPL planner (RRTConnect, RRT, PRM, KPIECE1, ...)",
-              "RRTConnect");
+  p.AddOption("planner", "NAME",
+              "the OMPL planner (RRTConnect, RRT, PRM, KPIECE1, ...; default: the profile's, "
+              "RRTConnect)");
   p.AddOption("timeout", "SECONDS", "give up after this long", "10");
   p.AddOption("seed", "N", "sensor noise and OMPL seed", "1");
   p.AddOption("out", "DIR", "output folder (created)", "out/plan-motion");
   p.AddFlag("truth", "use the scene's ground truth instead of perceiving it");
+  AddProfileOption(p);
   p.AddFlag("quiet", "print nothing but errors");
   p.AddFlag("verbose", "print every grasp or placement tried and why it failed");
   p.Parse(args);
@@ -271,6 +277,7 @@ int RunPlanMotion(const std::vector<std::string>& args) {
   const double timeout = p.GetDouble("timeout");
   if (!(timeout > 0)) throw UsageError("--timeout: expected a positive number of seconds");
   const std::uint64_t seed = p.GetUint("seed");
+  const executive::Profile profile = ProfileOption(p);
 
   const worldmodel::Scene scene = worldmodel::LoadScene(p.Get("scene"));
   std::optional<worldmodel::WorldModel> truth_world;
@@ -279,7 +286,7 @@ int RunPlanMotion(const std::vector<std::string>& args) {
     truth_world = worldmodel::WorldModelFromScene(scene);
   } else {
     drivers::sim::SimulatedPr2 robot(scene, drivers::sim::SensorSimParams{}, seed);
-    pipeline::Perception perception;
+    pipeline::Perception perception(profile.runner.perception);
     perceived = perception.Update(robot.Sense());
   }
   MotionRequest q;
@@ -303,7 +310,9 @@ int RunPlanMotion(const std::vector<std::string>& args) {
       if (!item.empty()) q.protect.insert(item);
     }
   }
-  q.params.move.planner = p.Get("planner");
+  q.params = profile.motion;
+  q.profile = &profile;
+  if (p.Has("planner")) q.params.move.planner = p.Get("planner");
   q.params.move.seed = static_cast<unsigned>(seed);
   const auto planners = pm::MovePlannerNames();
   if (std::find(planners.begin(), planners.end(), q.params.move.planner) == planners.end()) {

@@ -5,6 +5,7 @@
 
 #include "apps/cli.h"
 #include "apps/commands.h"
+#include "apps/profile_option.h"
 #include "drivers/pcd/pcd_io.h"
 #include "drivers/pcd/recording.h"
 #include "executive/world_outputs.h"
@@ -47,6 +48,7 @@ int RunProcess(const std::vector<std::string>& args) {
   p.AddOption("stereo", "FILE", "a narrow-stereo PCD (instead of a recording)");
   p.AddOption("laser", "FILE", "an assembled laser-sweep PCD (with --stereo)");
   p.AddOption("out", "DIR", "output folder (created)", "out/process");
+  AddProfileOption(p);
   p.AddFlag("quiet", "print nothing but errors");
   p.Parse(args);
   if (p.help_requested()) {
@@ -105,7 +107,8 @@ int RunProcess(const std::vector<std::string>& args) {
   fs::create_directories(out, ec);
   if (ec) throw std::runtime_error(out.string() + ": cannot create folder: " + ec.message());
 
-  pipeline::Perception perception;
+  const executive::Profile profile = ProfileOption(p);
+  pipeline::Perception perception(profile.runner.perception);
   pipeline::PerceptionResult r;
   for (std::size_t i = 0; i < frames.size(); ++i) {
     if (!quiet) std::cerr << "process: frame " << i + 1 << "/" << frames.size() << " ...\n";
@@ -113,7 +116,7 @@ int RunProcess(const std::vector<std::string>& args) {
   }
   const auto& w = r.world;
 
-  WriteWorldOutputs(r, frames.back().stereo, source, out.string());
+  WriteWorldOutputs(r, frames.back().stereo, source, out.string(), &profile);
 
   if (!quiet) {
     if (w.table) {

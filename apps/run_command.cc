@@ -8,6 +8,7 @@
 
 #include "apps/cli.h"
 #include "apps/commands.h"
+#include "apps/profile_option.h"
 #include "executive/task_run.h"
 #include "planning/hpn/hpn.h"
 #include "planning/pickplace/goal_parser.h"
@@ -46,12 +47,13 @@ int RunRun(const std::vector<std::string>& args) {
   p.AddOption("seed", "N", "seed of the sensor noise, the settle errors and the motion planner",
               "1");
   p.AddOption("out", "DIR", "output folder (created)", "out");
-  p.AddOption("max-replans", "N", "replans allowed over the run", "5");
+  p.AddOption("max-replans", "N", "replans allowed over the run (default: the profile's, 5)");
   p.AddOption("stereo-strays", "FRACTION",
               "fraction of table-top pixels the simulated stereo camera returns as stray points "
               "above the table",
               "0.004");
   p.AddFlag("no-animation", "do not write execution.gif (faster)");
+  AddProfileOption(p);
   p.AddFlag("quiet", "print nothing but the result line and errors");
   p.AddFlag("verbose", "also print the perceived objects and notes after every primitive");
   p.Parse(args);
@@ -67,7 +69,9 @@ int RunRun(const std::vector<std::string>& args) {
   cfg.out = p.Get("out");
   const bool quiet = p.Flag("quiet");
   cfg.animation = !p.Flag("no-animation");
-  cfg.max_replans = static_cast<int>(p.GetUint("max-replans"));
+  cfg.profile = ProfileOption(p);
+  if (p.Has("max-replans"))
+    cfg.profile.hpn.max_replans = static_cast<int>(p.GetUint("max-replans"));
   cfg.verbose = p.Flag("verbose") && !quiet;
   if (cfg.order != "box-first" && cfg.order != "as-written" && cfg.order != "soup-first" &&
       cfg.order != "reversed") {

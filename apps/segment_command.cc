@@ -3,6 +3,7 @@
 
 #include "apps/cli.h"
 #include "apps/commands.h"
+#include "apps/profile_option.h"
 #include "drivers/pcd/pcd_io.h"
 #include "segmentation/tabletop_segmenter.h"
 
@@ -22,6 +23,7 @@ int RunSegment(const std::vector<std::string>& args) {
               "camera: up is found from the dominant plane; base: the cloud's VIEWPOINT puts it in "
               "base_link and up is +z",
               "camera");
+  AddProfileOption(p);
   p.Parse(args);
   if (p.help_requested()) {
     std::cout << p.Help();
@@ -32,7 +34,8 @@ int RunSegment(const std::vector<std::string>& args) {
     throw UsageError("--frame: expected camera or base, got '" + frame + "'");
   }
   const drivers::PcdContents in = drivers::ReadPcd(p.Get("CLOUD"));
-  segmentation::SegmentationParams params;
+  segmentation::SegmentationParams params =
+      ProfileOption(p).runner.perception.segmenter.segmentation;
   if (frame == "base") {
     params.frame = segmentation::WorkFrame::kBase;
     params.table.up = Eigen::Vector3d::UnitZ();

@@ -11,6 +11,7 @@
 
 #include "apps/cli.h"
 #include "apps/commands.h"
+#include "apps/profile_option.h"
 #include "executive/trials.h"
 #include "planning/pickplace/goal_parser.h"
 #include "worldmodel/scene_yaml.h"
@@ -87,7 +88,7 @@ int RunTrials(const std::vector<std::string>& args) {
               "colliding_path",
               "all");
   p.AddOption("fault-rate", "P", "probability that each enabled fault is injected in a run", "0.3");
-  p.AddOption("max-replans", "N", "replans allowed per run", "5");
+  p.AddOption("max-replans", "N", "replans allowed per run (default: the profile's, 5)");
   p.AddOption("max-shift", "METRES", "object start poses move by up to this in x and y", "0.02");
   p.AddOption("max-yaw", "RADIANS", "object start poses turn by up to this", "0.2");
   p.AddOption("max-settle-error", "METRES", "settle error of placed objects drawn up to this",
@@ -98,6 +99,7 @@ int RunTrials(const std::vector<std::string>& args) {
             "collision_map.pcd, laser.bt, world.json, pictures)");
   p.AddFlag("no-gate",
             "run without the safety gate (colliding planner answers then reach the robot)");
+  AddProfileOption(p);
   p.AddFlag("quiet", "print nothing but the summary line and errors");
   p.AddFlag("verbose",
             "also print every run's progress (levels, steps, primitives) and the perceived "
@@ -149,7 +151,6 @@ int RunTrials(const std::vector<std::string>& args) {
   if (!(max_settle >= 0 && max_settle <= 0.05)) {
     throw UsageError("--max-settle-error: expected 0 ... 0.05");
   }
-  const int max_replans = static_cast<int>(p.GetUint("max-replans"));
   const bool keep_runs = p.Flag("keep-runs");
   const bool keep_maps = p.Flag("keep-maps");
   if (keep_maps && !keep_runs) throw UsageError("--keep-maps: needs --keep-runs");
@@ -174,7 +175,9 @@ int RunTrials(const std::vector<std::string>& args) {
   config.max_shift_m = max_shift;
   config.max_yaw_rad = max_yaw;
   config.max_settle_error_m = max_settle;
-  config.max_replans = max_replans;
+  config.profile = ProfileOption(p);
+  if (p.Has("max-replans"))
+    config.profile.hpn.max_replans = static_cast<int>(p.GetUint("max-replans"));
   config.safety_gate = gate;
   config.out = out;
   config.keep_runs = keep_runs;

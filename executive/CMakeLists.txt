@@ -6,6 +6,7 @@ add_library(pickplace_executive
   fault_events.cc
   json_writer.cc
   primitive_runner.cc
+  profile.cc
   reports.cc
   robot_executor.cc
   task_outcome.cc
@@ -19,7 +20,8 @@ add_library(pickplace::executive ALIAS pickplace_executive)
 target_include_directories(pickplace_executive PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pickplace_executive
   PUBLIC pickplace::drivers pickplace::pipeline pickplace::motion pickplace::hpn pickplace::domain
-         pickplace::worldmodel)
+         pickplace::worldmodel
+  PRIVATE yaml-cpp)
 pickplace_warnings(pickplace_executive)
 
 # Planning on request for the live ROS node (pickplace live).

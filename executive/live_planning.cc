@@ -69,12 +69,14 @@ std::string PlanLiveGoal(drivers::ros1::LivePlanRequest& request,
   config.goal_text = request.goal;
   config.order = pp::GoalOrder::kAsWritten;
   config.regions_base = options.regions_base;
-  config.runner = options.runner;
-  config.motion = options.motion;
+  config.runner = options.profile.runner;
+  config.motion = options.profile.motion;
+  config.domain = options.profile.domain;
+  config.hpn = options.profile.hpn;
   config.motion.move.max_time_s *= options.time_scale;
   config.motion.move.simplify_time_s *= options.time_scale;
   config.domain.motion_time_limit_s *= options.time_scale;
-  config.hpn.max_replans = execute ? options.max_replans : 0;
+  if (!execute) config.hpn.max_replans = 0;
   std::unique_ptr<TaskSession> session;
   try {
     session = std::make_unique<TaskSession>(request.robot, config);

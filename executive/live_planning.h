@@ -8,6 +8,7 @@
 
 #include "drivers/ros/live_node.h"
 #include "executive/primitive_runner.h"
+#include "executive/profile.h"
 #include "planning/motion/pick_place.h"
 #include "worldmodel/region.h"
 
@@ -17,9 +18,9 @@ namespace pickplace::executive {
 struct LivePlanningOptions {
   /// The named regions goals refer to, in base_link (worldmodel::RegionsInBase of a scene).
   std::vector<worldmodel::Region> regions_base;
-  PrimitiveRunnerParams runner;
-  planning::motion::PickPlaceParams motion;
-  int max_replans = 5;  ///< with execution; a preview stops at the first primitive
+  /// The parameter profile (its replans apply with execution; a preview stops at the first
+  /// primitive).
+  Profile profile;
   /// Multiplies the motion planners' time limits (DomainParams::motion_time_limit_s, the OMPL
   /// planning and simplification times): for builds that run many times slower (sanitizers).
   double time_scale = 1.0;

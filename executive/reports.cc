@@ -219,6 +219,7 @@ std::string TaskReportJson(const TaskOutcome& o, const TaskReportContext& c) {
   j.Value("describe", c.final_world_describe);
   j.EndObject();
   WriteStatistics(j, c);
+  if (c.profile) WriteProfileJson(j, "profile", *c.profile);
   j.Value("execution_time_s", c.result->stats.execution_time_s);
   j.Value("robot_time_s", o.robot_s);
   j.Value("wall_time_s", o.wall_s);
@@ -317,7 +318,7 @@ void WriteTrialsSettings(JsonWriter& j, const TrialsConfig& config) {
   for (const auto& k : config.faults) j.Value(nullptr, k);
   j.EndArray();
   j.Value("fault_rate", config.fault_rate);
-  j.Value("max_replans", config.max_replans);
+  j.Value("max_replans", config.profile.hpn.max_replans);
   j.Value("max_shift_m", config.max_shift_m);
   j.Value("max_yaw_rad", config.max_yaw_rad);
   j.Value("max_settle_error_m", config.max_settle_error_m);
@@ -374,6 +375,7 @@ std::string TrialsJson(const TrialsConfig& config, const TrialsSummary& s,
   }
   j.EndObject();
   WriteTrialsSettings(j, config);
+  WriteProfileJson(j, "profile", config.profile);
   j.BeginArray("failures");
   for (const auto& [run, reason] : s.failures) {
     j.BeginObject();

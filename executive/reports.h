@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "executive/json_writer.h"
+#include "executive/profile.h"
 #include "executive/task_outcome.h"
 #include "executive/trials.h"
 #include "planning/hpn/hpn.h"
@@ -26,6 +27,7 @@ struct TaskReportContext {
   std::string scene_file;
   unsigned long long seed = 0;
   const planning::hpn::HpnResult* result = nullptr;
+  const Profile* profile = nullptr;  ///< the parameters it ran with
   const planning::pickplace::DomainStats* domain_stats = nullptr;
   const RobotExecutor* executor = nullptr;
   /// handled_true[i]: the true object primitive i handled ("" when none).

@@ -59,12 +59,11 @@ TaskSessionConfig SessionConfig(const TaskConfig& cfg,
   s.goal_text = cfg.goal_text;
   s.order = ParseOrder(cfg.order);
   s.regions_base = regions;
-  // Laser returns of a known object's faces scatter by the range noise (1 cm, one sigma) beyond
-  // the 3 cm default margin; the arm reaching past the shelf's front edge met those cells and the
-  // next motion could not start. 3 sigma plus half a 2 cm cell's diagonal.
-  s.runner.perception.collision_map.laser_known_margin_m = 0.047;
+  s.runner = cfg.profile.runner;
+  s.motion = cfg.profile.motion;
   s.motion.move.seed = static_cast<unsigned>(cfg.seed);
-  s.hpn.max_replans = cfg.max_replans;
+  s.domain = cfg.profile.domain;
+  s.hpn = cfg.profile.hpn;
   return s;
 }
 
@@ -377,6 +376,7 @@ void SimulatedTask::WriteOutputs(const hpn::HpnResult& result, bool final_goal_h
   c.scene_file = cfg_.scene_path;
   c.seed = cfg_.seed;
   c.result = &result;
+  c.profile = &cfg_.profile;
   c.domain_stats = &session_->domain_stats();
   c.executor = &session_->executor();
   c.handled_true = handled_true_;

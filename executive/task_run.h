@@ -13,6 +13,7 @@
 #include "drivers/robot.h"
 #include "drivers/sim/simulated_robot.h"
 #include "executive/primitive_runner.h"
+#include "executive/profile.h"
 #include "executive/task_outcome.h"
 #include "worldmodel/scene.h"
 
@@ -32,7 +33,8 @@ struct TaskConfig {
   /// Sensor noise, settle errors and the motion planner: every move seeds OMPL's sampler,
   /// planner and simplifier from this and its own query, so a run repeats whatever ran before it.
   std::uint64_t seed = 1;
-  int max_replans = 5;
+  /// The parameter profile: perception, identity, motion, the domain and HPN (replans included).
+  Profile profile;
   drivers::sim::SimulatedRobotParams sim;  ///< the simulated robot, its faults included
   /// Injected planner fault: the k-th pick or place motion sent (counting from 1; 0 never) has
   /// its free-space move routed through a fixed solid of the world model.

@@ -129,7 +129,7 @@ TrialRun DrawTrialRun(const TrialsConfig& config, std::uint64_t i) {
   cfg.order =
       config.order == "alternate" ? (i % 2 == 0 ? "box-first" : "soup-first") : config.order;
   cfg.seed = run.seed;
-  cfg.max_replans = config.max_replans;
+  cfg.profile = config.profile;
   cfg.safety_gate = config.safety_gate;
   // Variation.
   Variation& v = run.variation;

@@ -36,7 +36,8 @@ struct TrialsConfig {
   double max_shift_m = 0.02;     ///< object start poses move by up to this in x and y
   double max_yaw_rad = 0.2;      ///< and turn by up to this
   double max_settle_error_m = 0.008;
-  int max_replans = 5;
+  /// The parameter profile every run uses (replans included).
+  Profile profile;
   bool safety_gate = true;
   std::filesystem::path out;  ///< the output folder: trials.json (and run_NNN/ with keep_runs)
   bool keep_runs = false;     ///< each run's report.json and plan tree into run_NNN/

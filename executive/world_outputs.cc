@@ -23,7 +23,8 @@ void WriteBox(JsonWriter& j, const OrientedBox& b) {
 
 }  // namespace
 
-std::string WorldJson(const pipeline::PerceptionResult& r, const std::string& source) {
+std::string WorldJson(const pipeline::PerceptionResult& r, const std::string& source,
+                      const Profile* profile) {
   const auto& w = r.world;
   JsonWriter j;
   j.BeginObject();
@@ -106,6 +107,7 @@ std::string WorldJson(const pipeline::PerceptionResult& r, const std::string& so
   j.Value("collision_map", r.timings.collision_map_ms);
   j.Value("total", r.timings.total_ms);
   j.EndObject();
+  if (profile) WriteProfileJson(j, "profile", *profile);
   j.EndObject();
   return j.str();
 }
@@ -124,12 +126,13 @@ void WriteCollisionMapPcd(const worldmodel::CollisionMap& map, const std::string
 }
 
 void WriteWorldOutputs(const pipeline::PerceptionResult& r, const worldmodel::PointCloud& stereo,
-                       const std::string& source, const std::string& out_dir) {
+                       const std::string& source, const std::string& out_dir,
+                       const Profile* profile) {
   const fs::path out = out_dir;
   const auto& w = r.world;
   {
     std::ofstream json(out / "world.json");
-    json << WorldJson(r, source);
+    json << WorldJson(r, source, profile);
     if (!json) throw std::runtime_error((out / "world.json").string() + ": cannot write");
   }
   WriteCollisionMapPcd(w.collision_map, (out / "collision_map.pcd").string());

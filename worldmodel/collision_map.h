@@ -42,8 +42,10 @@ struct CollisionMapParams {
   double known_object_margin_m = 0.015;
   /// Laser cells whose centre lies within this distance of a known object are dropped from layer
   /// 3: the object is in layer 1, and a movable object must not be pinned down by laser cells of
-  /// itself. Wider than the stereo margin: 1 cm range noise plus half a cell.
-  double laser_known_margin_m = 0.03;
+  /// itself. Returns of an object's faces scatter by the laser's range noise (1 cm, one sigma), and
+  /// a cell's centre lies up to half its diagonal from the return: 3 sigma plus half a 2 cm cell's
+  /// diagonal. Narrower, cells of a shelf's front edge stand where the arm reaches past it.
+  double laser_known_margin_m = 0.047;
   /// Laser returns farther than this from the sensor are not inserted.
   double laser_max_range_m = 8.0;
   /// Free space seen by the sweep itself: a candidate layer-3 cell that at least

@@ -332,5 +332,51 @@ TEST_F(PickplaceCommandTest, SegmentRejectsBadInput) {
   EXPECT_EQ(Lines(frame.out), 1u);
 }
 
+TEST_F(PickplaceCommandTest, TheParameterProfileIsPrintedCheckedAndRecorded) {
+  fs::create_directories(dir_);
+  const Result defaults = RunPickplace("params");
+  EXPECT_EQ(defaults.status, 0) << defaults.out;
+  EXPECT_NE(defaults.out.find("the compiled defaults"), std::string::npos);
+  EXPECT_NE(defaults.out.find("laser_known_margin_m: 0.047"), std::string::npos);
+  // What `params` prints is a profile every command reads back.
+  {
+    std::ofstream f(dir_ / "all.yaml");
+    f << defaults.out;
+  }
+  EXPECT_EQ(RunPickplace("params --params " + (dir_ / "all.yaml").string()).status, 0);
+
+  {
+    std::ofstream f(dir_ / "mine.yaml");
+    f << "perception:\n  collision_map:\n    laser_known_margin_m: 0.05\n";
+  }
+  const Result mine = RunPickplace("params --params " + (dir_ / "mine.yaml").string());
+  EXPECT_EQ(mine.status, 0);
+  EXPECT_NE(mine.out.find("laser_known_margin_m: 0.05\n"), std::string::npos);
+
+  {
+    std::ofstream f(dir_ / "bad.yaml");
+    f << "perception:\n  colision_map:\n    laser_known_margin_m: 0.05\n";
+  }
+  for (const char* cmd : {"params", "run", "trials", "process", "plan-motion --pick thing1"}) {
+    const Result bad = RunPickplace(std::string(cmd) + " --params " + (dir_ / "bad.yaml").string() +
+                                    " --out " + (dir_ / "out").string());
+    EXPECT_EQ(bad.status, 2) << cmd << ": " << bad.out;
+    EXPECT_NE(bad.out.find("bad.yaml: perception.colision_map: unknown key"), std::string::npos)
+        << cmd << ": " << bad.out;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "world.json"));
+
+  // process records the profile it ran with.
+  const Result process = RunPickplace("process " + Datasets() + "/recordings/swap --quiet --out " +
+                                      (dir_ / "p").string() + " --params " +
+                                      (dir_ / "mine.yaml").string());
+  ASSERT_EQ(process.status, 0) << process.out;
+  std::ifstream world(dir_ / "p" / "world.json");
+  const std::string json((std::istreambuf_iterator<char>(world)), std::istreambuf_iterator<char>());
+  EXPECT_NE(json.find("\"profile\""), std::string::npos);
+  EXPECT_NE(json.find("mine.yaml"), std::string::npos);
+  EXPECT_NE(json.find("\"laser_known_margin_m\": 0.05"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace pickplace::apps
