@@ -94,6 +94,7 @@ int RunLive(const std::vector<std::string>& args) {
   }
   planning.profile.motion.move.seed = static_cast<unsigned>(p.GetUint("seed"));
   options.perception = planning.profile.runner.perception;
+  options.tracker = planning.profile.runner.tracker;
   planning.time_scale = time_scale;
 
   drivers::ros1::LiveNodeHooks hooks;

@@ -147,13 +147,18 @@ void Visit(V& v, pipeline::PerceptionParams& p) {
 }
 
 template <class V>
-void Visit(V& v, PrimitiveRunnerParams& p) {
+void Visit(V& v, pipeline::ObjectTrackerParams& p) {
   v("placed_match_distance_m", p.placed_match_distance_m);
   v("kind_mismatch_m", p.kind_mismatch_m);
   v("slipped_match_distance_m", p.slipped_match_distance_m);
   v("remember_unseen", p.remember_unseen);
   v("view_margin_px", p.view_margin_px);
   v("hole_window_px", p.hole_window_px);
+}
+
+template <class V>
+void Visit(V& v, PrimitiveRunnerParams& p) {
+  v.Group("tracker", [&] { Visit(v, p.tracker); });
   v("sweep_moved_m", p.sweep_moved_m);
   v("drop_moved_from_kept_sweep", p.drop_moved_from_kept_sweep);
   v("set_down_margin_m", p.set_down_margin_m);
