@@ -12,6 +12,9 @@ add_library(pickplace_worldmodel
   robot/pr2_model.cc
   scene.cc
   scene_yaml.cc
+  scene_yaml_text.cc
+  scene_yaml_validate.cc
+  scene_yaml_write.cc
   shape.cc
   world_from_scene.cc
   world_model.cc

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -17,97 +16,29 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "worldmodel/overlap.h"
 #include "worldmodel/pose.h"
-#include "worldmodel/robot/pr2_model.h"
+#include "worldmodel/scene_yaml_text.h"
+#include "worldmodel/scene_yaml_validate.h"
 
 namespace pickplace::worldmodel {
 namespace {
 
-// Each solid is shrunk by this much before the overlap test, so two solids are rejected only
-// when they interpenetrate by more than twice this (1 mm): resting contact and rounding pass.
-constexpr double kContactMargin_m = 0.0005;
-constexpr double kAllowedPenetration_m = 2 * kContactMargin_m;
-// Joint values are compared with this slack so that a value written at a limit stays valid.
-constexpr double kLimitSlack = 1e-9;
-// Longest "got ..." excerpt quoted in a message.
-constexpr std::size_t kMaxExcerpt = 80;
-
-constexpr const char* kPoseExpected = "a pose {xyz: [x, y, z], rpy: [roll, pitch, yaw]}";
-constexpr const char* kXyzExpected = "3 finite numbers [x, y, z]";
-constexpr const char* kRpyExpected = "3 finite numbers [roll, pitch, yaw]";
-constexpr const char* kSizeExpected = "3 positive numbers";
-constexpr const char* kColourExpected = "3 integers 0..255 [r, g, b]";
-constexpr const char* kPositiveExpected = "a positive number";
-
-// Where each field of a parsed file was, so that checks made after parsing can name the line.
-using MarkMap = std::map<std::string, YAML::Mark>;
-
-std::string Join(const std::string& path, const std::string& key) {
-  return path.empty() ? key : path + "." + key;
-}
-
-std::string Index(const std::string& path, std::size_t i) {
-  return path + "[" + std::to_string(i) + "]";
-}
-
-// Shortest text that reads back to the same double; YAML spellings for the non-finite values.
-std::string FormatNumber(double x, int significant_digits = 0) {
-  if (std::isnan(x)) return ".nan";
-  if (std::isinf(x)) return x > 0 ? ".inf" : "-.inf";
-  if (x == 0.0) x = 0.0;  // no "-0"
-  char buf[64];
-  const auto result =
-      significant_digits > 0
-          ? std::to_chars(buf, buf + sizeof(buf), x, std::chars_format::general, significant_digits)
-          : std::to_chars(buf, buf + sizeof(buf), x);
-  return std::string(buf, result.ptr);
-}
-
-std::string FormatMillimetres(double metres) {
-  char buf[64];
-  const auto result =
-      std::to_chars(buf, buf + sizeof(buf), metres * 1000.0, std::chars_format::fixed, 1);
-  return std::string(buf, result.ptr) + " mm";
-}
-
-std::string FormatVector(const Eigen::Vector3d& v) {
-  return "[" + FormatNumber(v.x()) + ", " + FormatNumber(v.y()) + ", " + FormatNumber(v.z()) + "]";
-}
-
-std::string MarkSuffix(const YAML::Mark& mark) {
-  if (mark.line < 0) return "";
-  return " (line " + std::to_string(mark.line + 1) + ", column " + std::to_string(mark.column + 1) +
-         ")";
-}
-
-// What the user wrote, for "got ..." in messages; quoted scalars keep their quotes because a
-// quoted "0.5" is a string, not a number.
-std::string Excerpt(const YAML::Node& node) {
-  if (!node.IsDefined() || node.IsNull()) return "nothing";
-  std::string text;
-  if (node.IsScalar()) {
-    text = node.Tag() == "!" ? "\"" + node.Scalar() + "\"" : node.Scalar();
-  } else {
-    YAML::Emitter emitter;
-    emitter.SetSeqFormat(YAML::Flow);
-    emitter.SetMapFormat(YAML::Flow);
-    emitter << node;
-    text = emitter.c_str();
-  }
-  std::replace(text.begin(), text.end(), '\n', ' ');
-  if (text.size() > kMaxExcerpt) text = text.substr(0, kMaxExcerpt - 3) + "...";
-  return text;
-}
-
-std::string JoinKeys(const std::vector<std::string>& keys) {
-  std::string out;
-  for (const auto& k : keys) out += (out.empty() ? "" : ", ") + k;
-  return out;
-}
+using scene_yaml::Excerpt;
+using scene_yaml::Index;
+using scene_yaml::Join;
+using scene_yaml::JoinKeys;
+using scene_yaml::kColourExpected;
+using scene_yaml::kPoseExpected;
+using scene_yaml::kPositiveExpected;
+using scene_yaml::kRpyExpected;
+using scene_yaml::kSizeExpected;
+using scene_yaml::kXyzExpected;
+using scene_yaml::MarkMap;
+using scene_yaml::MarkSuffix;
 
 // ---------------------------------------------------------------------------------------------
-// Parsing: structure, types and per-field values. Checks that span fields live in Validator.
+// Parsing: structure, types and per-field values. Checks that span fields live in
+// scene_yaml_validate.cc.
 
 class Parser {
  public:
@@ -438,300 +369,6 @@ RobotSpec Parser::Robot(const YAML::Node& node, const std::string& path) {
   return robot;
 }
 
-// ---------------------------------------------------------------------------------------------
-// Validation: rules that hold for scenes from files and scenes built in code alike.
-
-class Validator {
- public:
-  Validator(const std::string& origin, const MarkMap* marks) : origin_(origin), marks_(marks) {}
-
-  void Validate(const Scene& scene);
-
- private:
-  [[noreturn]] void Fail(const std::string& path, const std::string& expected,
-                         const std::string& got) const {
-    std::string suffix;
-    // A field set by default has no mark of its own; the nearest enclosing field's line helps.
-    for (std::string p = path; marks_ != nullptr && !p.empty();) {
-      const auto it = marks_->find(p);
-      if (it != marks_->end()) {
-        suffix = MarkSuffix(it->second);
-        break;
-      }
-      const std::size_t cut = p.find_last_of(".[");
-      p = cut == std::string::npos ? "" : p.substr(0, cut);
-    }
-    throw SceneError(origin_ + ": " + path + ": expected " + expected + ", got " + got + suffix);
-  }
-
-  void CheckPose(const Eigen::Isometry3d& X, const std::string& path) const {
-    if (!IsRigidTransform(X)) {
-      Fail(path, "a rigid pose (finite, rotation orthonormal)", "a non-rigid transform");
-    }
-  }
-
-  void CheckPositive(const Eigen::Vector3d& v, const std::string& path) const {
-    if (!v.allFinite() || !(v.minCoeff() > 0.0)) Fail(path, kSizeExpected, FormatVector(v));
-  }
-
-  void CheckPositive(double x, const std::string& path) const {
-    if (!std::isfinite(x) || !(x > 0.0)) Fail(path, kPositiveExpected, FormatNumber(x));
-  }
-
-  void CheckRange(double x, double lower, double upper, const std::string& path,
-                  const std::string& what) const {
-    if (!std::isfinite(x) || x < lower - kLimitSlack || x > upper + kLimitSlack) {
-      Fail(path, what + " within " + FormatNumber(lower) + " .. " + FormatNumber(upper),
-           FormatNumber(x));
-    }
-  }
-
-  void CheckArm(const std::array<double, 7>& values, const std::array<JointSpec, 7>& joints,
-                const std::string& path) const {
-    for (std::size_t i = 0; i < 7; ++i) {
-      const std::string joint_path = Index(path, i);
-      if (!std::isfinite(values[i])) {
-        Fail(joint_path, std::string("a finite angle for ") + joints[i].name,
-             FormatNumber(values[i]));
-      }
-      if (!WithinLimits(joints[i], values[i], kLimitSlack)) {
-        CheckRange(values[i], joints[i].lower, joints[i].upper, joint_path,
-                   std::string(joints[i].name) + " (radians)");
-      }
-    }
-  }
-
-  void CheckTable(const TableSpec& table) const;
-  void CheckCabinet(const CabinetSpec& cabinet) const;
-  void CheckObjects(const Scene& scene, const std::set<std::string>& fixed_ids) const;
-  void CheckRegions(const Scene& scene) const;
-  void CheckRobot(const RobotSpec& robot) const;
-  void CheckOverlaps(const Scene& scene, std::size_t table_count, std::size_t cabinet_count) const;
-
-  std::string origin_;
-  const MarkMap* marks_;
-};
-
-// scene.cc's solid builders start their messages with the part they name ("table: ..."); the
-// SceneError adds the origin and the part again, so the builder's copy is dropped.
-std::string WithoutPrefix(const std::string& message, const std::string& prefix) {
-  return message.rfind(prefix, 0) == 0 ? message.substr(prefix.size()) : message;
-}
-
-void Validator::CheckTable(const TableSpec& table) const {
-  CheckPose(table.X_world_table, "table.pose");
-  CheckPositive(table.size, "table.size");
-  CheckPositive(table.leg_width_m, "table.leg_width");
-  // The same rules TableSolids enforces, checked here first to name the field.
-  if (table.X_world_table.linear().col(2).z() < 1.0 - 1e-9) {
-    Fail("table.pose.rpy", "a level table top (roll = pitch = 0)",
-         FormatVector(RpyFromRotation(table.X_world_table.linear())));
-  }
-  const double z = table.X_world_table.translation().z();
-  if (!(z - 0.5 * table.size.z() > 0.0)) {
-    Fail("table.pose.xyz",
-         "the top's underside above the floor (z > thickness / 2 = " +
-             FormatNumber(0.5 * table.size.z()) + ")",
-         "z = " + FormatNumber(z));
-  }
-  if (table.leg_width_m > table.size.x() || table.leg_width_m > table.size.y()) {
-    Fail("table.leg_width",
-         "a leg width that fits under the top (at most " +
-             FormatNumber(std::min(table.size.x(), table.size.y())) + ")",
-         FormatNumber(table.leg_width_m));
-  }
-}
-
-void Validator::CheckCabinet(const CabinetSpec& cabinet) const {
-  CheckPose(cabinet.X_world_cabinet, "cabinet.pose");
-  CheckPositive(cabinet.outer_size, "cabinet.outer_size");
-  CheckPositive(cabinet.wall_thickness_m, "cabinet.wall_thickness");
-  const double t = cabinet.wall_thickness_m;
-  const double h = cabinet.outer_size.z();
-  // The rule CabinetSolids enforces, checked here first to name the field: two walls across the
-  // width and the height (one across the depth, two with a back) must leave room inside.
-  const Eigen::Vector3d& outer = cabinet.outer_size;
-  const double max_wall =
-      std::min({0.5 * outer.y(), 0.5 * outer.z(), cabinet.has_back ? 0.5 * outer.x() : outer.x()});
-  if (!(t < max_wall)) {
-    Fail("cabinet.wall_thickness",
-         "walls that leave room inside: thinner than " + FormatNumber(max_wall) +
-             " for outer_size " + FormatVector(outer),
-         FormatNumber(t));
-  }
-  for (std::size_t i = 0; i < cabinet.shelf_heights_m.size(); ++i) {
-    const double s = cabinet.shelf_heights_m[i];
-    if (!std::isfinite(s) || s < t || s > h - t) {
-      Fail(Index("cabinet.shelf_heights", i),
-           "a shelf top between the wall thickness and the top's underside (" + FormatNumber(t) +
-               " .. " + FormatNumber(h - t) + ")",
-           FormatNumber(s));
-    }
-  }
-}
-
-void Validator::CheckObjects(const Scene& scene, const std::set<std::string>& fixed_ids) const {
-  std::map<std::string, std::size_t> first_index;
-  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
-    const SceneObject& o = scene.objects[i];
-    const std::string path = Index("objects", i);
-    if (o.id.empty()) Fail(path + ".id", "a non-empty id", "an empty id");
-    if (o.name.empty()) Fail(path + ".name", "a non-empty name", "an empty name");
-    const auto [it, inserted] = first_index.emplace(o.id, i);
-    if (!inserted) {
-      Fail(path + ".id", "a unique id",
-           "\"" + o.id + "\", the id of " + Index("objects", it->second));
-    }
-    if (fixed_ids.count(o.id) != 0) {
-      Fail(path + ".id", "an id that no table or cabinet part uses", "\"" + o.id + "\"");
-    }
-    CheckPose(PoseOf(o.shape), path + ".pose");
-    if (const auto* box = std::get_if<OrientedBox>(&o.shape)) {
-      CheckPositive(box->size(), path + ".size");
-    } else if (const auto* cylinder = std::get_if<Cylinder>(&o.shape)) {
-      CheckPositive(cylinder->radius(), path + ".radius");
-      CheckPositive(cylinder->height(), path + ".height");
-    }
-  }
-}
-
-void Validator::CheckRegions(const Scene& scene) const {
-  std::map<std::string, std::size_t> first_index;
-  for (std::size_t i = 0; i < scene.regions.size(); ++i) {
-    const Region& r = scene.regions[i];
-    const std::string path = Index("regions", i);
-    if (r.name.empty()) Fail(path + ".name", "a non-empty name", "an empty name");
-    const auto [it, inserted] = first_index.emplace(r.name, i);
-    if (!inserted) {
-      Fail(path + ".name", "a unique name",
-           "\"" + r.name + "\", the name of " + Index("regions", it->second));
-    }
-    CheckPose(r.box.pose(), path + ".pose");
-    CheckPositive(r.box.size(), path + ".size");
-  }
-}
-
-void Validator::CheckRobot(const RobotSpec& robot) const {
-  CheckPose(robot.X_world_footprint, "robot.base");
-  CheckRange(robot.torso_m, kTorsoMin, kTorsoMax, "robot.torso", "torso_lift_joint (metres)");
-  CheckRange(robot.head_pan, -kHeadPanLimit, kHeadPanLimit, "robot.head.pan",
-             "head_pan_joint (radians)");
-  CheckRange(robot.head_tilt, kHeadTiltMin, kHeadTiltMax, "robot.head.tilt",
-             "head_tilt_joint (radians)");
-  CheckArm(robot.right_arm, Pr2RightArmJoints(), "robot.right_arm");
-  CheckArm(robot.left_arm, Pr2LeftArmJoints(), "robot.left_arm");
-  CheckRange(robot.right_gripper_m, 0.0, kGripperMaxOpening, "robot.right_gripper",
-             "a gripper opening (metres)");
-}
-
-// How deep two overlapping solids interpenetrate, approximately: both are shrunk by the same
-// margin until they separate; for face contact the depth is twice that margin. nullopt when they
-// still overlap once shrunk to nothing (one inside the other).
-std::optional<double> ApproximateDepth(const Shape& a, const Shape& b) {
-  double lo = kContactMargin_m;  // still overlapping at lo
-  double hi = 1.0;
-  if (Overlaps(Shrunk(a, hi), Shrunk(b, hi), 0.0)) return std::nullopt;
-  for (int i = 0; i < 40 && hi - lo > 1e-6; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (Overlaps(Shrunk(a, mid), Shrunk(b, mid), 0.0) ? lo : hi) = mid;
-  }
-  return 2.0 * hi;
-}
-
-void Validator::CheckOverlaps(const Scene& scene, std::size_t table_count,
-                              std::size_t cabinet_count) const {
-  const std::vector<Solid> solids = SceneSolids(scene);
-  const std::size_t fixed_count = table_count + cabinet_count;
-  std::vector<Shape> shrunk;
-  shrunk.reserve(solids.size());
-  for (const Solid& s : solids) shrunk.push_back(Shrunk(s.shape, kContactMargin_m));
-
-  auto check_pair = [&](std::size_t i, std::size_t j, const std::string& path) {
-    if (!Overlaps(shrunk[i], shrunk[j], 0.0)) return;
-    const std::optional<double> depth = ApproximateDepth(solids[i].shape, solids[j].shape);
-    Fail(path,
-         solids[i].id + " not to interpenetrate " + solids[j].id + " by more than " +
-             FormatMillimetres(kAllowedPenetration_m) + " (resting contact is fine)",
-         depth ? "about " + FormatMillimetres(*depth) + " of overlap"
-               : "one solid inside the other");
-  };
-  // Table and cabinet parts are built touching each other; only the cabinet as a whole is
-  // checked against the table it stands on.
-  for (std::size_t i = table_count; i < fixed_count; ++i) {
-    for (std::size_t j = 0; j < table_count; ++j) check_pair(i, j, "cabinet.pose");
-  }
-  for (std::size_t i = fixed_count; i < solids.size(); ++i) {
-    const std::string path = Index("objects", i - fixed_count) + ".pose";
-    for (std::size_t j = 0; j < i; ++j) check_pair(i, j, path);
-  }
-}
-
-void Validator::Validate(const Scene& scene) {
-  if (scene.name.empty()) Fail("name", "a non-empty scene name", "an empty name");
-
-  CheckTable(scene.table);
-  std::vector<Solid> fixed;
-  try {
-    fixed = TableSolids(scene.table);
-  } catch (const std::invalid_argument& e) {
-    throw SceneError(origin_ + ": table: " + WithoutPrefix(e.what(), "table: "));
-  }
-  const std::size_t table_count = fixed.size();
-  if (scene.cabinet) {
-    CheckCabinet(*scene.cabinet);
-    try {
-      for (auto& s : CabinetSolids(*scene.cabinet)) fixed.push_back(std::move(s));
-    } catch (const std::invalid_argument& e) {
-      throw SceneError(origin_ + ": cabinet: " + WithoutPrefix(e.what(), "cabinet: "));
-    }
-  }
-  std::set<std::string> fixed_ids;
-  for (const Solid& s : fixed) fixed_ids.insert(s.id);
-
-  CheckObjects(scene, fixed_ids);
-  CheckRegions(scene);
-  CheckRobot(scene.robot);
-  CheckOverlaps(scene, table_count, fixed.size() - table_count);
-}
-
-// ---------------------------------------------------------------------------------------------
-// Writing.
-
-void EmitNumber(YAML::Emitter& out, double x) { out << FormatNumber(x); }
-
-void EmitVector(YAML::Emitter& out, const Eigen::Vector3d& v) {
-  out << YAML::Flow << YAML::BeginSeq;
-  for (int i = 0; i < 3; ++i) EmitNumber(out, v[i]);
-  out << YAML::EndSeq;
-}
-
-void EmitPose(YAML::Emitter& out, const Eigen::Isometry3d& X) {
-  out << YAML::Flow << YAML::BeginMap;
-  out << YAML::Key << "xyz" << YAML::Value;
-  EmitVector(out, X.translation());
-  if (!X.linear().isIdentity(0.0)) {
-    const Eigen::Vector3d rpy = RpyFromRotation(X.linear());
-    // 15 significant digits hide the last-bit noise of atan2 (0.30000000000000004) and still
-    // reproduce the rotation to about 1e-15.
-    out << YAML::Key << "rpy" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-    for (int i = 0; i < 3; ++i) out << FormatNumber(rpy[i], 15);
-    out << YAML::EndSeq;
-  }
-  out << YAML::EndMap;
-}
-
-void EmitColour(YAML::Emitter& out, const Rgb& c) {
-  out << YAML::Flow << YAML::BeginSeq << static_cast<int>(c.r) << static_cast<int>(c.g)
-      << static_cast<int>(c.b) << YAML::EndSeq;
-}
-
-template <std::size_t N>
-void EmitNumbers(YAML::Emitter& out, const std::array<double, N>& values) {
-  out << YAML::Flow << YAML::BeginSeq;
-  for (double v : values) EmitNumber(out, v);
-  out << YAML::EndSeq;
-}
-
 }  // namespace
 
 Scene ParseScene(const std::string& yaml_text, const std::string& origin) {
@@ -750,7 +387,7 @@ Scene ParseScene(const std::string& yaml_text, const std::string& origin) {
     // Every conversion above is checked; this only guards against yaml-cpp surprises.
     throw SceneError(origin + ": cannot read the scene: " + e.what());
   }
-  Validator(origin, &parser.marks()).Validate(scene);
+  scene_yaml::Validate(scene, origin, &parser.marks());
   return scene;
 }
 
@@ -770,128 +407,6 @@ Scene LoadScene(const std::string& path) {
   text << in.rdbuf();
   if (in.bad()) throw SceneError(path + ": cannot read the scene file");
   return ParseScene(text.str(), path);
-}
-
-void ValidateScene(const Scene& scene, const std::string& origin) {
-  Validator(origin, nullptr).Validate(scene);
-}
-
-std::string SceneToYaml(const Scene& scene) {
-  using YAML::BeginMap;
-  using YAML::BeginSeq;
-  using YAML::EndMap;
-  using YAML::EndSeq;
-  using YAML::Key;
-  using YAML::Value;
-  YAML::Emitter out;
-  out << YAML::Comment("pickplace scene; format: docs/scene_format.md") << BeginMap;
-  out << Key << "name" << Value << scene.name;
-
-  const TableSpec& table = scene.table;
-  out << Key << "table" << Value << BeginMap;
-  out << Key << "pose" << Value;
-  EmitPose(out, table.X_world_table);
-  out << Key << "size" << Value;
-  EmitVector(out, table.size);
-  out << Key << "leg_width" << Value;
-  EmitNumber(out, table.leg_width_m);
-  out << Key << "colour" << Value;
-  EmitColour(out, table.colour);
-  out << EndMap;
-
-  if (scene.cabinet) {
-    const CabinetSpec& cabinet = *scene.cabinet;
-    out << Key << "cabinet" << Value << BeginMap;
-    out << Key << "pose" << Value;
-    EmitPose(out, cabinet.X_world_cabinet);
-    out << Key << "outer_size" << Value;
-    EmitVector(out, cabinet.outer_size);
-    out << Key << "wall_thickness" << Value;
-    EmitNumber(out, cabinet.wall_thickness_m);
-    out << Key << "shelf_heights" << Value << YAML::Flow << BeginSeq;
-    for (double s : cabinet.shelf_heights_m) EmitNumber(out, s);
-    out << EndSeq;
-    out << Key << "back" << Value << cabinet.has_back;
-    out << Key << "colour" << Value;
-    EmitColour(out, cabinet.colour);
-    out << EndMap;
-  }
-
-  out << Key << "objects" << Value;
-  if (scene.objects.empty()) out << YAML::Flow;
-  out << BeginSeq;
-  for (const SceneObject& o : scene.objects) {
-    out << BeginMap;
-    out << Key << "id" << Value << o.id;
-    out << Key << "name" << Value << o.name;
-    out << Key << "shape" << Value << ShapeKindName(o.shape);
-    if (const auto* box = std::get_if<OrientedBox>(&o.shape)) {
-      out << Key << "size" << Value;
-      EmitVector(out, box->size());
-    } else if (const auto* cylinder = std::get_if<Cylinder>(&o.shape)) {
-      out << Key << "radius" << Value;
-      EmitNumber(out, cylinder->radius());
-      out << Key << "height" << Value;
-      EmitNumber(out, cylinder->height());
-    }
-    out << Key << "pose" << Value;
-    EmitPose(out, PoseOf(o.shape));
-    out << Key << "colour" << Value;
-    EmitColour(out, o.colour);
-    out << Key << "movable" << Value << o.movable;
-    out << EndMap;
-  }
-  out << EndSeq;
-
-  out << Key << "regions" << Value;
-  if (scene.regions.empty()) out << YAML::Flow;
-  out << BeginSeq;
-  for (const Region& r : scene.regions) {
-    out << BeginMap;
-    out << Key << "name" << Value << r.name;
-    out << Key << "kind" << Value << RegionKindName(r.kind);
-    out << Key << "pose" << Value;
-    EmitPose(out, r.box.pose());
-    out << Key << "size" << Value;
-    EmitVector(out, r.box.size());
-    out << EndMap;
-  }
-  out << EndSeq;
-
-  const RobotSpec& robot = scene.robot;
-  out << Key << "robot" << Value << BeginMap;
-  out << Key << "base" << Value;
-  EmitPose(out, robot.X_world_footprint);
-  out << Key << "torso" << Value;
-  EmitNumber(out, robot.torso_m);
-  out << Key << "head" << Value << YAML::Flow << BeginMap;
-  out << Key << "pan" << Value;
-  EmitNumber(out, robot.head_pan);
-  out << Key << "tilt" << Value;
-  EmitNumber(out, robot.head_tilt);
-  out << EndMap;
-  out << Key << "right_arm" << Value;
-  EmitNumbers(out, robot.right_arm);
-  out << Key << "left_arm" << Value;
-  EmitNumbers(out, robot.left_arm);
-  out << Key << "right_gripper" << Value;
-  EmitNumber(out, robot.right_gripper_m);
-  out << EndMap;
-
-  out << EndMap;
-  if (!out.good()) throw SceneError("cannot write the scene as YAML: " + out.GetLastError());
-  return std::string(out.c_str()) + "\n";
-}
-
-void SaveScene(const Scene& scene, const std::string& path) {
-  const std::string text = SceneToYaml(scene);
-  std::ofstream file(path, std::ios::binary | std::ios::trunc);
-  if (!file) {
-    throw SceneError(path + ": cannot write the scene file (" + std::strerror(errno) + ")");
-  }
-  file << text;
-  file.close();
-  if (!file) throw SceneError(path + ": cannot write the scene file (write failed)");
 }
 
 }  // namespace pickplace::worldmodel
