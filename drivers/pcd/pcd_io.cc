@@ -119,25 +119,45 @@ std::vector<std::string> PcdTokens(const std::string& line) {
   return out;
 }
 
-// PCL 1.13's PCDReader crashes on some malformed files (a text file without a PCD header, for
-// one), allocates what the header claims before reading (WIDTH 4294967295 in a 100-byte file),
-// and reads an ASCII line with too few values as a point at the origin; so every file is checked
-// here first: a complete, consistent header, and as much data as the header promises (every
-// ASCII point line complete). Throws PcdError.
-void CheckPcdFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw PcdError(path + ": cannot open");
-  const auto bad = [&](const std::string& why) {
-    return PcdError(path + ": not a valid PCD file: " + why);
-  };
+PcdError NotValid(const std::string& path, const std::string& why) {
+  return PcdError(path + ": not a valid PCD file: " + why);
+}
+
+// The header's entries, as written.
+struct PcdHeader {
   std::vector<std::string> fields, sizes, types, counts;
   long long width = -1, height = -1, points = -1;
   std::string data;
+};
+
+// The size of the point data the header promises.
+struct PcdLayout {
+  std::uint64_t points = 0;  // WIDTH x HEIGHT
+  std::uint64_t point_step = 0;
+  std::uint64_t values_per_point = 0;
+};
+
+// A header value that must be one integer from 0 to 2^32 - 1.
+long long HeaderInteger(const std::vector<std::string>& values, const std::string& what,
+                        const std::string& path) {
+  if (values.size() != 1) throw NotValid(path, what + " needs one value");
+  char* end = nullptr;
+  errno = 0;
+  const long long v = std::strtoll(values[0].c_str(), &end, 10);
+  if (*end != '\0' || errno != 0 || v < 0 || v > 0xffffffffLL)
+    throw NotValid(path, what + " must be an integer from 0 to 4294967295");
+  return v;
+}
+
+// Reads the header lines up to DATA, in the order PCL expects them; leaves `in` after DATA.
+PcdHeader ReadPcdHeader(std::ifstream& in, const std::string& path) {
+  const auto bad = [&](const std::string& why) { return NotValid(path, why); };
+  PcdHeader h;
   std::string line;
   const std::vector<std::string> order = {"VERSION", "FIELDS", "SIZE",      "TYPE",   "COUNT",
                                           "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
   std::size_t next = 0;
-  while (data.empty() && std::getline(in, line)) {
+  while (h.data.empty() && std::getline(in, line)) {
     if (line.empty() || line[0] == '#') continue;
     if (line.size() > 4096) throw bad("header line too long");
     // PCL and we must read the same words: no separators but space, tab and carriage return.
@@ -154,95 +174,98 @@ void CheckPcdFile(const std::string& path) {
     while (k < order.size() && order[k] != key) ++k;
     if (k == order.size()) throw bad("unexpected header line '" + line.substr(0, 40) + "'");
     next = k + 1;
-    const auto integer = [&](const std::string& what) {
-      if (values.size() != 1) throw bad(what + " needs one value");
-      char* end = nullptr;
-      errno = 0;
-      const long long v = std::strtoll(values[0].c_str(), &end, 10);
-      if (*end != '\0' || errno != 0 || v < 0 || v > 0xffffffffLL)
-        throw bad(what + " must be an integer from 0 to 4294967295");
-      return v;
-    };
-    if (key == "FIELDS") fields = values;
-    if (key == "SIZE") sizes = values;
-    if (key == "TYPE") types = values;
-    if (key == "COUNT") counts = values;
-    if (key == "WIDTH") width = integer("WIDTH");
-    if (key == "HEIGHT") height = integer("HEIGHT");
-    if (key == "POINTS") points = integer("POINTS");
+    if (key == "FIELDS") h.fields = values;
+    if (key == "SIZE") h.sizes = values;
+    if (key == "TYPE") h.types = values;
+    if (key == "COUNT") h.counts = values;
+    if (key == "WIDTH") h.width = HeaderInteger(values, "WIDTH", path);
+    if (key == "HEIGHT") h.height = HeaderInteger(values, "HEIGHT", path);
+    if (key == "POINTS") h.points = HeaderInteger(values, "POINTS", path);
     if (key == "DATA") {
       if (values.size() != 1) throw bad("DATA needs one value");
-      data = values[0];
+      h.data = values[0];
     }
   }
-  if (data.empty()) throw bad("no DATA line (is this a PCD file?)");
-  if (fields.empty()) throw bad("no FIELDS");
-  if (sizes.size() != fields.size() || types.size() != fields.size() ||
-      (!counts.empty() && counts.size() != fields.size())) {
+  return h;
+}
+
+// Checks that the header is complete and consistent, and says how much data it promises.
+PcdLayout CheckPcdHeader(const PcdHeader& h, const std::string& path) {
+  const auto bad = [&](const std::string& why) { return NotValid(path, why); };
+  if (h.data.empty()) throw bad("no DATA line (is this a PCD file?)");
+  if (h.fields.empty()) throw bad("no FIELDS");
+  if (h.sizes.size() != h.fields.size() || h.types.size() != h.fields.size() ||
+      (!h.counts.empty() && h.counts.size() != h.fields.size())) {
     throw bad("FIELDS, SIZE, TYPE and COUNT list different numbers of entries");
   }
-  if (width < 0 || height < 0) throw bad("WIDTH and HEIGHT are required");
+  if (h.width < 0 || h.height < 0) throw bad("WIDTH and HEIGHT are required");
   // Both are at most 2^32 - 1, so the product fits; PCL counts points in 32 bits.
-  const std::uint64_t n = static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height);
-  if (points >= 0 && static_cast<std::uint64_t>(points) != n)
+  PcdLayout layout;
+  const std::uint64_t n =
+      static_cast<std::uint64_t>(h.width) * static_cast<std::uint64_t>(h.height);
+  if (h.points >= 0 && static_cast<std::uint64_t>(h.points) != n)
     throw bad("POINTS is not WIDTH x HEIGHT");
   if (n > 0xffffffffULL) throw bad("WIDTH x HEIGHT is more than 4294967295 points");
-  std::uint64_t point_step = 0;  // at most 2048 fields x 100000 x 8 bytes: no overflow below
-  std::uint64_t values_per_point = 0;
-  for (std::size_t i = 0; i < fields.size(); ++i) {
-    if (sizes[i] != "1" && sizes[i] != "2" && sizes[i] != "4" && sizes[i] != "8") {
-      throw bad("field " + fields[i] + " has SIZE " + sizes[i] + " (1, 2, 4 or 8 expected)");
+  layout.points = n;
+  // At most 2048 fields x 100000 x 8 bytes: no overflow below.
+  for (std::size_t i = 0; i < h.fields.size(); ++i) {
+    if (h.sizes[i] != "1" && h.sizes[i] != "2" && h.sizes[i] != "4" && h.sizes[i] != "8") {
+      throw bad("field " + h.fields[i] + " has SIZE " + h.sizes[i] + " (1, 2, 4 or 8 expected)");
     }
-    if (types[i] != "I" && types[i] != "U" && types[i] != "F") {
-      throw bad("field " + fields[i] + " has TYPE " + types[i] + " (I, U or F expected)");
+    if (h.types[i] != "I" && h.types[i] != "U" && h.types[i] != "F") {
+      throw bad("field " + h.fields[i] + " has TYPE " + h.types[i] + " (I, U or F expected)");
     }
     long long count = 1;
-    if (!counts.empty()) {
+    if (!h.counts.empty()) {
       char* end = nullptr;
-      count = std::strtoll(counts[i].c_str(), &end, 10);
+      count = std::strtoll(h.counts[i].c_str(), &end, 10);
       if (*end != '\0' || count < 1 || count > 100000)
-        throw bad("field " + fields[i] + " has a bad COUNT");
+        throw bad("field " + h.fields[i] + " has a bad COUNT");
     }
-    point_step += static_cast<std::uint64_t>(count) * std::stoull(sizes[i]);
-    values_per_point += static_cast<std::uint64_t>(count);
+    layout.point_step += static_cast<std::uint64_t>(count) * std::stoull(h.sizes[i]);
+    layout.values_per_point += static_cast<std::uint64_t>(count);
   }
-  std::streamoff body = in.tellg();  // -1 when the DATA line ends the file
-  in.clear();
-  in.seekg(0, std::ios::end);
-  const auto file_size = static_cast<std::uint64_t>(in.tellg());
-  if (body < 0) body = static_cast<std::streamoff>(file_size);
-  const std::uint64_t body_size = file_size - static_cast<std::uint64_t>(body);
-  if (data == "ascii") {
-    // Exactly one line of values_per_point numbers per point (PCL reads a short line as a
-    // point at the origin). Each number takes a byte or more: no scan of a too-short file.
-    if (n > body_size / values_per_point) throw bad("truncated: the header promises more points");
-    in.seekg(body);
-    std::uint64_t lines = 0;
-    while (std::getline(in, line)) {
-      if (line.empty()) continue;  // PCL skips empty lines, and reads a blank one as a point
-      const std::vector<std::string> words = PcdTokens(line);
-      ++lines;
-      const std::string where = "point line " + std::to_string(lines);
-      if (lines > n) throw bad("more point lines than WIDTH x HEIGHT");
-      if (words.size() != values_per_point) {
-        throw bad(where + " has " + std::to_string(words.size()) + " values, not " +
-                  std::to_string(values_per_point));
-      }
-      for (const std::string& w : words) {
-        char* end = nullptr;
-        std::strtod(w.c_str(), &end);
-        if (end == w.c_str() || *end != '\0')
-          throw bad(where + ": '" + w.substr(0, 20) + "' is not a number");
-      }
+  return layout;
+}
+
+// Exactly one line of values_per_point numbers per point (PCL reads a short line as a point at
+// the origin). Each number takes a byte or more: no scan of a too-short file.
+void CheckAsciiPoints(std::ifstream& in, std::streamoff body, std::uint64_t body_size,
+                      const PcdLayout& layout, const std::string& path) {
+  const auto bad = [&](const std::string& why) { return NotValid(path, why); };
+  const std::uint64_t n = layout.points;
+  const std::uint64_t values_per_point = layout.values_per_point;
+  if (n > body_size / values_per_point) throw bad("truncated: the header promises more points");
+  in.seekg(body);
+  std::string line;
+  std::uint64_t lines = 0;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;  // PCL skips empty lines, and reads a blank one as a point
+    const std::vector<std::string> words = PcdTokens(line);
+    ++lines;
+    const std::string where = "point line " + std::to_string(lines);
+    if (lines > n) throw bad("more point lines than WIDTH x HEIGHT");
+    if (words.size() != values_per_point) {
+      throw bad(where + " has " + std::to_string(words.size()) + " values, not " +
+                std::to_string(values_per_point));
     }
-    if (lines < n) throw bad("truncated: the header promises more points");
-    return;
+    for (const std::string& w : words) {
+      char* end = nullptr;
+      std::strtod(w.c_str(), &end);
+      if (end == w.c_str() || *end != '\0')
+        throw bad(where + ": '" + w.substr(0, 20) + "' is not a number");
+    }
   }
-  // PCL 1.13 goes on reading header lines after DATA, up to the first line that is neither empty,
-  // a comment nor a keyword line: point data that starts like "DATA" or "WIDTH 9" would be read
-  // as header (a lone "DATA" threw std::out_of_range out of PCL).
+  if (lines < n) throw bad("truncated: the header promises more points");
+}
+
+// PCL 1.13 goes on reading header lines after DATA, up to the first line that is neither empty,
+// a comment nor a keyword line: point data that starts like "DATA" or "WIDTH 9" would be read
+// as header (a lone "DATA" threw std::out_of_range out of PCL).
+void CheckNoHeaderAfterData(std::ifstream& in, std::streamoff body, const std::string& path) {
   in.clear();
   in.seekg(body);
+  std::string line;
   while (std::getline(in, line)) {
     if (line.empty()) continue;
     std::istringstream words(line);
@@ -252,24 +275,24 @@ void CheckPcdFile(const std::string& path) {
     for (const char* keyword : {"VERSION", "FIELDS", "COLUMNS", "SIZE", "TYPE", "COUNT", "WIDTH",
                                 "HEIGHT", "VIEWPOINT", "POINTS", "DATA"}) {
       if (word.rfind(keyword, 0) == 0) {
-        throw bad(std::string("the point data starts with '") + keyword +
-                  "', which PCL would read as a header line");
+        throw NotValid(path, std::string("the point data starts with '") + keyword +
+                                 "', which PCL would read as a header line");
       }
     }
     break;
   }
   in.clear();
-  if (data == "binary") {
-    if (body_size < n * point_step) throw bad("truncated: the header promises more data");
-    return;
-  }
-  if (data != "binary_compressed")
-    throw bad("DATA " + data + " (ascii, binary or binary_compressed expected)");
+}
+
+// The compressed block's two sizes against the header and the file.
+void CheckCompressedBlock(std::ifstream& in, std::streamoff body, std::uint64_t body_size,
+                          const PcdLayout& layout, const std::string& path) {
+  const auto bad = [&](const std::string& why) { return NotValid(path, why); };
   in.seekg(body);
   std::uint32_t sizes_le[2] = {0, 0};
   in.read(reinterpret_cast<char*>(sizes_le), sizeof(sizes_le));
   if (!in) throw bad("truncated: no compressed block");
-  if (static_cast<std::uint64_t>(sizes_le[1]) != n * point_step) {
+  if (static_cast<std::uint64_t>(sizes_le[1]) != layout.points * layout.point_step) {
     throw bad("compressed block does not hold WIDTH x HEIGHT points");
   }
   if (body_size - 8 < sizes_le[0]) {
@@ -280,6 +303,37 @@ void CheckPcdFile(const std::string& path) {
   if (static_cast<std::uint64_t>(sizes_le[1]) > 88 * static_cast<std::uint64_t>(sizes_le[0])) {
     throw bad("the compressed block is too small for the data it claims to hold");
   }
+}
+
+// PCL 1.13's PCDReader crashes on some malformed files (a text file without a PCD header, for
+// one), allocates what the header claims before reading (WIDTH 4294967295 in a 100-byte file),
+// and reads an ASCII line with too few values as a point at the origin; so every file is checked
+// here first: a complete, consistent header, and as much data as the header promises (every
+// ASCII point line complete). Throws PcdError.
+void CheckPcdFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw PcdError(path + ": cannot open");
+  const PcdHeader header = ReadPcdHeader(in, path);
+  const PcdLayout layout = CheckPcdHeader(header, path);
+  std::streamoff body = in.tellg();  // -1 when the DATA line ends the file
+  in.clear();
+  in.seekg(0, std::ios::end);
+  const auto file_size = static_cast<std::uint64_t>(in.tellg());
+  if (body < 0) body = static_cast<std::streamoff>(file_size);
+  const std::uint64_t body_size = file_size - static_cast<std::uint64_t>(body);
+  if (header.data == "ascii") {
+    CheckAsciiPoints(in, body, body_size, layout, path);
+    return;
+  }
+  CheckNoHeaderAfterData(in, body, path);
+  if (header.data == "binary") {
+    if (body_size < layout.points * layout.point_step)
+      throw NotValid(path, "truncated: the header promises more data");
+    return;
+  }
+  if (header.data != "binary_compressed")
+    throw NotValid(path, "DATA " + header.data + " (ascii, binary or binary_compressed expected)");
+  CheckCompressedBlock(in, body, body_size, layout, path);
 }
 
 float ReadAsFloat(const std::uint8_t* p, std::uint8_t datatype) {
