@@ -10,6 +10,7 @@
 
 #include "drivers/pcd/pcd_io.h"
 #include "drivers/pcd/recording.h"
+#include "tests/support/datasets.h"
 #include "tests/support/run_command.h"
 #include "worldmodel/scene_yaml.h"
 
@@ -211,9 +212,9 @@ TEST_F(PickplaceCommandTest, ProcessRejectsBadInputWithOneLine) {
   EXPECT_EQ(Lines(broken.out), 1u) << broken.out;
   EXPECT_NE(broken.out.find("broken.pcd"), std::string::npos);
   // A camera-frame cloud (no base_link pose): no table, one line saying why.
-  const Result camera = RunPickplace(
-      "process --quiet --stereo " + std::string(PICKPLACE_SHARED_DATASETS) +
-      "/pcl-tutorial/table_scene_mug_stereo_textured.pcd --out " + (dir_ / "o").string());
+  const Result camera = RunPickplace("process --quiet --stereo " +
+                                     testing::ShippedCloud("table_scene_mug_stereo_textured.pcd") +
+                                     " --out " + (dir_ / "o").string());
   EXPECT_EQ(camera.status, 1);
   EXPECT_EQ(Lines(camera.out), 1u) << camera.out;
   EXPECT_NE(camera.out.find("VIEWPOINT"), std::string::npos) << camera.out;
@@ -288,8 +289,7 @@ TEST_F(PickplaceCommandTest, PlanMotionPicksTheBoxAndReportsTheCanBehindIt) {
 
 TEST_F(PickplaceCommandTest, SegmentLabelsTheMugSceneWithOneObject) {
   fs::create_directories(dir_);
-  const std::string in =
-      std::string(PICKPLACE_SHARED_DATASETS) + "/pcl-tutorial/table_scene_mug_stereo_textured.pcd";
+  const std::string in = testing::ShippedCloud("table_scene_mug_stereo_textured.pcd");
   const std::string out = (dir_ / "labels.pcd").string();
   const Result r = RunPickplace("segment " + in + " --out " + out);
   ASSERT_EQ(r.status, 0) << r.out;
@@ -312,7 +312,7 @@ TEST_F(PickplaceCommandTest, SegmentLabelsTheMugSceneWithOneObject) {
 
 TEST_F(PickplaceCommandTest, SegmentWritesPartsWhenAsked) {
   fs::create_directories(dir_);
-  const std::string cloud = std::string(PICKPLACE_SHARED_DATASETS) + "/mosd-learn/learn30.pcd";
+  const std::string cloud = testing::ShippedCloud("learn30.pcd");
   const Result r = RunPickplace("segment " + cloud + " --out " + (dir_ / "objects.pcd").string() +
                                 " --parts " + (dir_ / "parts.pcd").string());
   ASSERT_EQ(r.status, 0) << r.out;

@@ -10,4 +10,6 @@ pickplace_test(segmentation_test
     table_finder_test.cc
     tabletop_segmenter_test.cc
     union_find_test.cc
-  LIBS pickplace::segmentation pickplace::drivers)
+  LIBS pickplace::segmentation pickplace::drivers
+  # Over several scenes of the learning set (tabletop_segmenter_test.cc).
+  MOSD_SET_TESTS "*/MosdTest.*:TabletopSegmenterTest.PartsNestInObjectsAndMatchTheTruthsParts")

@@ -8,6 +8,7 @@
 #include "drivers/pcd/pcd_io.h"
 #include "segmentation/evaluation.h"
 #include "tests/segmentation/synthetic_scene.h"
+#include "tests/support/datasets.h"
 
 namespace pickplace::segmentation {
 namespace {
@@ -169,7 +170,7 @@ TEST(ObjectSegmenterTest, MinimumObjectSize) {
 TEST(ObjectSegmenterTest, RealPotsInsideAndOutsideAreOneObject) {
   // learn36: a tin, a bowl and a pot; the insides of bowl and pot are concave segments.
   const drivers::PcdContents c =
-      drivers::ReadPcd(std::string(PICKPLACE_SHARED_DATASETS) + "/mosd-learn/learn36.pcd");
+      drivers::ReadPcd(::pickplace::testing::ShippedCloud("learn36.pcd"));
   const SegmentRun run = SegmentSamples(c.cloud);
   EXPECT_EQ(run.objects.count, 3u);
   EXPECT_GE(run.objects.container_joins, 1u);

@@ -10,6 +10,7 @@
 #include "segmentation/evaluation.h"
 #include "segmentation/geometry_2d.h"
 #include "tests/segmentation/synthetic_scene.h"
+#include "tests/support/datasets.h"
 
 namespace pickplace::segmentation {
 namespace {
@@ -210,7 +211,7 @@ TEST(PlaneTest, TransformedByMovesPointsWithIt) {
 
 TEST(TableFinderTest, RealMosdCloudTableMatchesTheLabels) {
   const drivers::PcdContents c =
-      drivers::ReadPcd(std::string(PICKPLACE_SHARED_DATASETS) + "/mosd-learn/learn3.pcd");
+      drivers::ReadPcd(::pickplace::testing::ShippedCloud("learn30.pcd"));
   const TableResult result = FindTable(c.cloud);
   ASSERT_EQ(result.status, TableStatus::kFound);
   std::vector<bool> mask(c.cloud.size(), false);
@@ -221,8 +222,8 @@ TEST(TableFinderTest, RealMosdCloudTableMatchesTheLabels) {
 }
 
 TEST(TableFinderTest, RealMugSceneHasATable) {
-  const drivers::PcdContents c = drivers::ReadPcd(
-      std::string(PICKPLACE_SHARED_DATASETS) + "/pcl-tutorial/table_scene_mug_stereo_textured.pcd");
+  const drivers::PcdContents c =
+      drivers::ReadPcd(::pickplace::testing::ShippedCloud("table_scene_mug_stereo_textured.pcd"));
   const TableResult result = FindTable(c.cloud);
   ASSERT_EQ(result.status, TableStatus::kFound);
   EXPECT_LT(result.table->up.y(), -0.5);

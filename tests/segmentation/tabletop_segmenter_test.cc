@@ -11,6 +11,7 @@
 #include "drivers/pcd/pcd_io.h"
 #include "segmentation/evaluation.h"
 #include "tests/segmentation/synthetic_scene.h"
+#include "tests/support/datasets.h"
 
 namespace pickplace::segmentation {
 namespace {
@@ -181,8 +182,8 @@ TEST(TabletopSegmenterTest, MisuseThrows) {
 }
 
 TEST(TabletopSegmenterTest, RealMugSceneHasTheTableAndOneObject) {
-  const drivers::PcdContents c = drivers::ReadPcd(
-      std::string(PICKPLACE_SHARED_DATASETS) + "/pcl-tutorial/table_scene_mug_stereo_textured.pcd");
+  const drivers::PcdContents c =
+      drivers::ReadPcd(::pickplace::testing::ShippedCloud("table_scene_mug_stereo_textured.pcd"));
   const SegmentationResult result = Segment(c.cloud);
   ASSERT_EQ(result.status, SegmentationStatus::kOk);
   ExpectConsistent(result, c.cloud.size());
@@ -204,10 +205,9 @@ struct MosdCase {
 class MosdTest : public ::testing::TestWithParam<MosdCase> {};
 
 TEST_P(MosdTest, TableAndObjectsMatchTheLabels) {
+  PICKPLACE_REQUIRE_MOSD_SET();
   const MosdCase param = GetParam();
-  const drivers::PcdContents c =
-      drivers::ReadPcd(std::string(PICKPLACE_SHARED_DATASETS) + "/mosd-learn/learn" +
-                       std::to_string(param.index) + ".pcd");
+  const drivers::PcdContents c = drivers::ReadPcd(::pickplace::testing::MosdSetCloud(param.index));
   const SegmentationResult result = Segment(c.cloud);
   ASSERT_EQ(result.status, SegmentationStatus::kOk);
   ExpectConsistent(result, c.cloud.size());
@@ -223,11 +223,10 @@ TEST_P(MosdTest, TableAndObjectsMatchTheLabels) {
 // the parts match the dataset's part labels at least as well as the objects do (better where an
 // occluder cuts an object in two or a mug has a handle).
 TEST(TabletopSegmenterTest, PartsNestInObjectsAndMatchTheTruthsParts) {
+  PICKPLACE_REQUIRE_MOSD_SET();
   std::size_t object_level_hits = 0, part_level_hits = 0;
   for (int index : {30, 33}) {
-    const drivers::PcdContents c =
-        drivers::ReadPcd(std::string(PICKPLACE_SHARED_DATASETS) + "/mosd-learn/learn" +
-                         std::to_string(index) + ".pcd");
+    const drivers::PcdContents c = drivers::ReadPcd(::pickplace::testing::MosdSetCloud(index));
     const SegmentationResult plain = Segment(c.cloud);
     EXPECT_TRUE(plain.part_labels.empty());
     SegmentationParams params;

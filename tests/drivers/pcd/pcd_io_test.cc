@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/datasets.h"
 #include "worldmodel/pose.h"
 
 namespace pickplace::drivers {
@@ -213,7 +214,7 @@ TEST_F(PcdIoTest, WritingIntoAMissingFolderFails) {
 }
 
 TEST(PcdIoSharedDataTest, ReadsTheMosdAndPclTutorialClouds) {
-  const std::string mosd = std::string(PICKPLACE_SHARED_DATASETS) + "/mosd-learn/learn0.pcd";
+  const std::string mosd = pickplace::testing::ShippedCloud("learn30.pcd");
   const PcdContents m = ReadPcd(mosd);
   EXPECT_EQ(m.cloud.width, 640u);
   EXPECT_EQ(m.cloud.height, 480u);
@@ -223,8 +224,7 @@ TEST(PcdIoSharedDataTest, ReadsTheMosdAndPclTutorialClouds) {
   for (auto l : m.labels) labelled_table += (l >= 1 && l <= 9) ? 1 : 0;
   EXPECT_GT(labelled_table, 10000u);
 
-  const std::string mug =
-      std::string(PICKPLACE_SHARED_DATASETS) + "/pcl-tutorial/table_scene_mug_stereo_textured.pcd";
+  const std::string mug = pickplace::testing::ShippedCloud("table_scene_mug_stereo_textured.pcd");
   const PcdContents t = ReadPcd(mug);
   EXPECT_EQ(t.cloud.size(), 307200u);
   EXPECT_EQ(t.cloud.CountFinite(), 209280u);
