@@ -2,6 +2,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -143,7 +144,31 @@ class Hpn {
 
  private:
   struct Outcome;
+  struct PlanRun;
+  /// Plans for `goal` at `abstraction` and executes the plan with monitoring, replanning at this
+  /// level until the goal holds or the run must end.
   Outcome Achieve(const Goal& goal, const Abstraction& abstraction, int depth, int tree_parent);
+  /// The plan's steps as children of `tree_parent` in the plan tree, each marked planned; their
+  /// ids.
+  std::vector<int> AddToTree(const Plan& plan, const Abstraction& abstraction, int attempt,
+                             int tree_parent);
+  /// Executes the plan from the last pre-image the world is in, step by step: the goal's outcome
+  /// (achieved, or a fatal end from a refinement), or nullopt when the plan is to be replanned
+  /// (why and where in `execution`).
+  std::optional<Outcome> ExecutePlan(PlanRun& execution, const Goal& goal,
+                                     const Abstraction& abstraction, int depth, int tree_parent,
+                                     std::set<std::string>& excluded);
+  /// Runs a primitive step through the executor; the world has changed after it.
+  void RunPrimitive(const OperatorInstance& instance, int node, const Goal& goal,
+                    const Abstraction& abstraction, int depth);
+  /// Refines an abstract step one level deeper; when that fails, the step is excluded from the
+  /// replans until the world changes.
+  Outcome Refine(const PlanStep& step, int node, const Goal& goal, const Abstraction& abstraction,
+                 int depth, std::set<std::string>& excluded);
+  /// Marks the steps not reached abandoned and records the replan: a fatal outcome when the
+  /// replan limits are reached, else nullopt.
+  std::optional<Outcome> Replan(const PlanRun& execution, const Goal& goal,
+                                const Abstraction& abstraction, int depth);
   void Emit(ProgressKind kind, int depth, const Abstraction& abstraction, const Goal& goal,
             std::string step, std::string detail, int tree_node) const;
 
