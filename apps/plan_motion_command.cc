@@ -29,23 +29,9 @@ std::string IdList(const worldmodel::WorldModel& world) {
   return s.empty() ? "none" : s;
 }
 
-// The support a region's floor lies on: the table, or a shelf at that height.
+// The support a region's floor lies on: the planner's rule (worldmodel::SupportUnder).
 std::string SupportOf(const worldmodel::WorldModel& world, const worldmodel::Region& region) {
-  const double floor_z =
-      (region.box.pose() * Eigen::Vector3d(0, 0, -region.box.half_extents().z())).z();
-  std::string best = "table";
-  double best_d = world.table ? std::abs(world.table->height_m - floor_z) : 1e9;
-  if (world.cabinet) {
-    for (const auto& part : world.cabinet->parts) {
-      if (part.id.rfind("cabinet_shelf", 0) != 0) continue;
-      const double top = part.box.center().z() + part.box.half_extents().z();
-      if (std::abs(top - floor_z) < best_d) {
-        best_d = std::abs(top - floor_z);
-        best = part.id;
-      }
-    }
-  }
-  return best;
+  return worldmodel::SupportUnder(world, region);
 }
 
 void WriteJoints(JsonWriter& j, const char* key, const worldmodel::ArmJoints& q) {

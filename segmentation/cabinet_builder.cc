@@ -201,30 +201,34 @@ std::optional<CabinetModel> BuildCabinet(const worldmodel::TableModel& table,
   cab.parts.push_back(
       {"cabinet_left",
        Part(X_base_cabinet, to_cab({0.5 * d, left_outer_fit - 0.5 * t, 0.5 * h}), {d, t, h}),
-       left_count >= params.min_fit_points && params.fit_to_points, left_count});
+       left_count >= params.min_fit_points && params.fit_to_points, left_count,
+       worldmodel::PartKind::kCabinetLeft});
   cab.parts.push_back(
       {"cabinet_right",
        Part(X_base_cabinet, to_cab({0.5 * d, right_outer + 0.5 * t, 0.5 * h}), {d, t, h}),
-       right_count >= params.min_fit_points && params.fit_to_points, right_count});
+       right_count >= params.min_fit_points && params.fit_to_points, right_count,
+       worldmodel::PartKind::kCabinetRight});
   int top_count = 0;
   const double top = measure_top(h, &top_count);
   cab.parts.push_back(
       {"cabinet_top",
        Part(X_base_cabinet, Eigen::Vector3d(inner_x, 0, top - 0.5 * t), {inner_d, inner_w, t}),
-       top_count >= params.min_fit_points && params.fit_to_points, top_count});
+       top_count >= params.min_fit_points && params.fit_to_points, top_count,
+       worldmodel::PartKind::kCabinetTop});
   for (std::size_t i = 0; i < params.shelf_heights_m.size(); ++i) {
     int count = 0;
     const double s = measure_top(params.shelf_heights_m[i], &count);
     cab.parts.push_back(
         {"cabinet_shelf" + std::to_string(i),
          Part(X_base_cabinet, Eigen::Vector3d(inner_x, 0, s - 0.5 * t), {inner_d, inner_w, t}),
-         count >= params.min_fit_points && params.fit_to_points, count});
+         count >= params.min_fit_points && params.fit_to_points, count,
+         worldmodel::PartKind::kCabinetShelf});
   }
   if (params.has_back) {
     cab.parts.push_back({"cabinet_back",
                          Part(X_base_cabinet, Eigen::Vector3d(0.5 * (d - t), 0, 0.5 * (h - t)),
                               {t, inner_w, h - t}),
-                         false, 0});
+                         false, 0, worldmodel::PartKind::kCabinetBack});
   }
   return cab;
 }

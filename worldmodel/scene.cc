@@ -16,9 +16,9 @@ Eigen::Isometry3d Offset(const Eigen::Isometry3d& X_world_parent, const Eigen::V
 
 bool IsLevel(const Eigen::Isometry3d& X) { return X.linear().col(2).z() > 1.0 - 1e-9; }
 
-Solid Part(const std::string& id, SolidKind kind, const Eigen::Isometry3d& X_world_part,
-           const Eigen::Vector3d& size, Rgb colour) {
-  return Solid{id, kind, OrientedBox(X_world_part, 0.5 * size), colour, false};
+Solid Part(const std::string& id, SolidKind kind, PartKind part,
+           const Eigen::Isometry3d& X_world_part, const Eigen::Vector3d& size, Rgb colour) {
+  return Solid{id, kind, OrientedBox(X_world_part, 0.5 * size), colour, false, part};
 }
 
 }  // namespace
@@ -38,15 +38,15 @@ std::vector<Solid> TableSolids(const TableSpec& table) {
     throw std::invalid_argument("table: leg width must be positive and fit under the top");
   }
   std::vector<Solid> solids;
-  solids.push_back(
-      Part("table_top", SolidKind::kTable, table.X_world_table, table.size, table.colour));
+  solids.push_back(Part("table_top", SolidKind::kTable, PartKind::kTableTop, table.X_world_table,
+                        table.size, table.colour));
   const double ax = 0.5 * (table.size.x() - lw);
   const double ay = 0.5 * (table.size.y() - lw);
   const double leg_centre_z = -0.5 * table.size.z() - 0.5 * slab_bottom;
   const double signs[4][2] = {{1, 1}, {1, -1}, {-1, 1}, {-1, -1}};
   for (int i = 0; i < 4; ++i) {
     solids.push_back(
-        Part("table_leg" + std::to_string(i), SolidKind::kTable,
+        Part("table_leg" + std::to_string(i), SolidKind::kTable, PartKind::kTableLeg,
              Offset(table.X_world_table, {signs[i][0] * ax, signs[i][1] * ay, leg_centre_z}),
              {lw, lw, slab_bottom}, table.colour));
   }
@@ -71,12 +71,12 @@ std::vector<Solid> CabinetSolids(const CabinetSpec& cabinet) {
   const double inner_x = cabinet.has_back ? -0.5 * t : 0.0;
   std::vector<Solid> solids;
   const Rgb c = cabinet.colour;
-  solids.push_back(Part("cabinet_left", SolidKind::kCabinet, Offset(X, {0, 0.5 * (w - t), h / 2}),
-                        {d, t, h}, c));
-  solids.push_back(Part("cabinet_right", SolidKind::kCabinet, Offset(X, {0, -0.5 * (w - t), h / 2}),
-                        {d, t, h}, c));
-  solids.push_back(Part("cabinet_top", SolidKind::kCabinet, Offset(X, {inner_x, 0, h - t / 2}),
-                        {inner_d, inner_w, t}, c));
+  solids.push_back(Part("cabinet_left", SolidKind::kCabinet, PartKind::kCabinetLeft,
+                        Offset(X, {0, 0.5 * (w - t), h / 2}), {d, t, h}, c));
+  solids.push_back(Part("cabinet_right", SolidKind::kCabinet, PartKind::kCabinetRight,
+                        Offset(X, {0, -0.5 * (w - t), h / 2}), {d, t, h}, c));
+  solids.push_back(Part("cabinet_top", SolidKind::kCabinet, PartKind::kCabinetTop,
+                        Offset(X, {inner_x, 0, h - t / 2}), {inner_d, inner_w, t}, c));
   for (std::size_t i = 0; i < cabinet.shelf_heights_m.size(); ++i) {
     const double s = cabinet.shelf_heights_m[i];
     if (!(s >= t) || !(s <= h - t)) {
@@ -85,10 +85,11 @@ std::vector<Solid> CabinetSolids(const CabinetSpec& cabinet) {
                                   " m must lie between one wall thickness and the top");
     }
     solids.push_back(Part("cabinet_shelf" + std::to_string(i), SolidKind::kCabinet,
-                          Offset(X, {inner_x, 0, s - t / 2}), {inner_d, inner_w, t}, c));
+                          PartKind::kCabinetShelf, Offset(X, {inner_x, 0, s - t / 2}),
+                          {inner_d, inner_w, t}, c));
   }
   if (cabinet.has_back) {
-    solids.push_back(Part("cabinet_back", SolidKind::kCabinet,
+    solids.push_back(Part("cabinet_back", SolidKind::kCabinet, PartKind::kCabinetBack,
                           Offset(X, {0.5 * (d - t), 0, 0.5 * (h - t)}), {t, inner_w, h - t}, c));
   }
   return solids;
@@ -100,7 +101,8 @@ std::vector<Solid> SceneSolids(const Scene& scene) {
     for (auto& s : CabinetSolids(*scene.cabinet)) solids.push_back(std::move(s));
   }
   for (const auto& o : scene.objects) {
-    solids.push_back(Solid{o.id, SolidKind::kObject, o.shape, o.colour, o.movable});
+    solids.push_back(
+        Solid{o.id, SolidKind::kObject, o.shape, o.colour, o.movable, PartKind::kObject});
   }
   return solids;
 }

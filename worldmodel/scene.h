@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 
 #include "worldmodel/colour.h"
+#include "worldmodel/part_kind.h"
 #include "worldmodel/region.h"
 #include "worldmodel/shape.h"
 
@@ -92,6 +93,7 @@ struct Solid {
   Shape shape;  ///< in world
   Rgb colour;
   bool movable = false;
+  PartKind part = PartKind::kOther;  ///< which part of the table, the cabinet, or an object
 };
 
 /// The table as solids: "table_top", "table_leg0".."table_leg3".

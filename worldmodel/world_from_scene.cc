@@ -12,7 +12,7 @@ WorldModel WorldModelFromScene(const Scene& scene, const CollisionMapParams& par
   const Eigen::Isometry3d X_base_world = BaseLinkPose(scene.robot).inverse();
   std::vector<std::pair<std::string, double>> supports;  // id, top surface height
   for (const Solid& s : TableSolids(scene.table)) {
-    if (s.id != "table_top") continue;
+    if (s.part != PartKind::kTableTop) continue;
     const OrientedBox top = BoundingBox(TransformShape(s.shape, X_base_world));
     TableModel table;
     table.top = top;
@@ -47,8 +47,8 @@ WorldModel WorldModelFromScene(const Scene& scene, const CollisionMapParams& par
     cabinet.outer_size = scene.cabinet->outer_size;
     for (const Solid& s : CabinetSolids(*scene.cabinet)) {
       const OrientedBox box = BoundingBox(TransformShape(s.shape, X_base_world));
-      cabinet.parts.push_back({s.id, box, true, 0});
-      if (s.id.rfind("cabinet_shelf", 0) == 0) {
+      cabinet.parts.push_back({s.id, box, true, 0, s.part});
+      if (s.part == PartKind::kCabinetShelf) {
         supports.push_back({s.id, box.center().z() + box.half_extents().z()});
       }
     }

@@ -9,6 +9,8 @@
 
 #include "worldmodel/collision_map.h"
 #include "worldmodel/colour.h"
+#include "worldmodel/part_kind.h"
+#include "worldmodel/region.h"
 #include "worldmodel/shape.h"
 
 namespace pickplace::worldmodel {
@@ -29,7 +31,8 @@ struct CabinetPart {
   std::string id;  ///< cabinet_left, cabinet_right, cabinet_top, cabinet_shelf<i>, cabinet_back
   OrientedBox box{Eigen::Isometry3d::Identity(), Eigen::Vector3d::Zero()};
   bool measured = false;
-  int supporting_points = 0;  ///< points the fit used (0 when assumed)
+  int supporting_points = 0;         ///< points the fit used (0 when assumed)
+  PartKind kind = PartKind::kOther;  ///< which wall, the top, a shelf or the back
 };
 
 struct CabinetModel {
@@ -77,5 +80,11 @@ struct WorldModel {
 /// The known objects of a world model as the collision map's layer 1: "table", the cabinet
 /// parts, and the objects.
 std::vector<KnownObject> KnownObjectsOf(const WorldModel& world);
+
+/// The support a region's floor lies on, as ObjectModel::support names it: the cabinet shelf
+/// whose top is within 1 cm of the region's lowest corner and under its centre, else "table"
+/// (the table, and the cabinet's bottom compartment, which stands on it). Placements into the
+/// region may touch that support (the held object's support_surface).
+std::string SupportUnder(const WorldModel& world, const Region& region);
 
 }  // namespace pickplace::worldmodel

@@ -1008,19 +1008,7 @@ std::vector<Zone> ProtectedZones(const Goal& goal, const PickPlaceWorld& world,
 }
 
 std::string SupportUnder(const PickPlaceWorld& world, const worldmodel::Region& region) {
-  double floor_z = std::numeric_limits<double>::infinity();
-  for (const auto& corner : region.box.Corners()) floor_z = std::min(floor_z, corner.z());
-  if (world.model().cabinet) {
-    for (const auto& part : world.model().cabinet->parts) {
-      if (part.id.rfind("cabinet_shelf", 0) != 0) continue;
-      const double top = part.box.center().z() + part.box.half_extents().z();
-      if (std::abs(top - floor_z) > 0.01) continue;
-      Eigen::Vector3d c = region.box.center();
-      c.z() = part.box.center().z();
-      if (part.box.Contains(c)) return part.id;
-    }
-  }
-  return "table";
+  return worldmodel::SupportUnder(world.model(), region);
 }
 
 hpn::Domain MakePickPlaceDomain(const DomainParams& params, DomainStats* stats) {

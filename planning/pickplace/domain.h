@@ -119,8 +119,7 @@ std::set<std::string> ProtectedObjects(const hpn::Goal& goal);
 std::vector<Zone> ProtectedZones(const hpn::Goal& goal, const PickPlaceWorld& world,
                                  const DomainParams& params);
 
-/// The support a region's floor lies on: the cabinet shelf whose top is within 1 cm of the floor
-/// and under its centre, else "table".
+/// The support a region's floor lies on: worldmodel::SupportUnder of the world's model.
 std::string SupportUnder(const PickPlaceWorld& world, const worldmodel::Region& region);
 
 }  // namespace pickplace::planning::pickplace

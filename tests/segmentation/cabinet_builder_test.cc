@@ -51,6 +51,11 @@ TEST(CabinetBuilderTest, WallsShelfAndTopFollowThePointsThatSeeThem) {
   ASSERT_TRUE(cab.has_value());
   ASSERT_EQ(cab->parts.size(), 4u);
   for (const auto& p : cab->parts) EXPECT_TRUE(p.measured) << p.id;
+  // Each part says what it is (the planner finds the shelf by its kind, not its name).
+  EXPECT_EQ(PartById(*cab, "cabinet_left").kind, worldmodel::PartKind::kCabinetLeft);
+  EXPECT_EQ(PartById(*cab, "cabinet_right").kind, worldmodel::PartKind::kCabinetRight);
+  EXPECT_EQ(PartById(*cab, "cabinet_top").kind, worldmodel::PartKind::kCabinetTop);
+  EXPECT_EQ(PartById(*cab, "cabinet_shelf0").kind, worldmodel::PartKind::kCabinetShelf);
   EXPECT_NEAR(PartById(*cab, "cabinet_right").box.Support(Eigen::Vector3d::UnitY()).y(), -0.39,
               0.003);
   EXPECT_NEAR(PartById(*cab, "cabinet_left").box.Support(-Eigen::Vector3d::UnitY()).y(), 0.13,

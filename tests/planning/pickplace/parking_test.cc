@@ -103,7 +103,7 @@ TEST(ParkingTest, ARoundObjectMayBeParkedInTheCompartmentBesideTheGoalRegions) {
   const worldmodel::CabinetModel& cabinet = *w->model().cabinet;
   const auto in_cabinet = [&](const worldmodel::Region& s) {
     for (const auto& part : cabinet.parts) {
-      if (part.id.rfind("cabinet_shelf", 0) != 0) continue;
+      if (part.kind != worldmodel::PartKind::kCabinetShelf) continue;
       const Eigen::Vector3d p = part.box.pose().inverse() * s.box.center();
       if (std::abs(p.x()) < part.box.half_extents().x() &&
           std::abs(p.y()) < part.box.half_extents().y() && p.z() < 0) {
