@@ -3,10 +3,15 @@
 # the goal parser.
 add_library(pickplace_domain
   domain.cc
+  domain_context.cc
   domain_world.cc
   fluents.cc
   goal_parser.cc
+  grasp_suggestor.cc
+  motion_suggestors.cc
+  operators.cc
   parking.cc
+  parking_suggestor.cc
 )
 add_library(pickplace::domain ALIAS pickplace_domain)
 target_include_directories(pickplace_domain PUBLIC ${PROJECT_SOURCE_DIR})
