@@ -1,10 +1,10 @@
 #pragma once
 
 // The pickplace domain for the HPN engine (DESIGN.md section 5): nine operators (Scan, LookAt,
-// ConfirmPosition, PlaceK, Place, Pick, Clear, Remove, Ungrasp) with their results, side effects,
-// primitives, suggestors (SuggestGrasps, SuggestPickMotion, SuggestPlaceMotion,
-// SuggestParkingSpace) and preconditions by abstraction level. planning/README.md, "The pickplace
-// domain", maps the table row by row.
+// ConfirmPosition, PlaceK, Place, Pick, Clear, Remove, Ungrasp; operators.h) with their results,
+// side effects, primitives, suggestors (SuggestGrasps, SuggestPickMotion, SuggestPlaceMotion,
+// SuggestParkingSpace; suggestors.h) and preconditions by abstraction level. planning/README.md,
+// "The pickplace domain", maps the table row by row.
 
 #include <set>
 #include <string>
@@ -52,31 +52,25 @@ struct DomainParams {
   /// Grasps SuggestGrasps offers per object, best first ("more grasps when it fails").
   int max_grasps = 48;
   /// Parking spaces avoid every goal region of the world (RegionKind::kGoal) besides the zones
-  /// the current goal protects (the refinement goals do not name the top goal's regions).
+  /// the current goal protects (the refinement goals do not name the top goal's regions;
+  /// OperatorsTest.ProtectedZonesAreTheGoalsAndTheWorldsGoalRegions).
   bool parking_avoids_goal_regions = true;
   ParkingParams parking;
   /// Place into a goal region asks for HoldingFor(X, R) (a grasp X can be set down in R from)
   /// rather than Holding(X), so that an object held in a grasp that cannot be placed there is put
-  /// down and picked again with another grasp instead of the same Place being replanned.
+  /// down and picked again with another grasp instead of the same Place being replanned
+  /// (OperatorsTest.PlaceIntoAGoalRegionAsksForAGraspThatFitsIt).
   bool regrasp_for_place = true;
-  /// An object parked on its way to a region (the goal's ClearX(R, {X})) is parked only where a
-  /// forward grasp that fits R reaches it (ParkingSpaceGenerator::RequireFittingGrasp).
-  bool parking_needs_fitting_grasp = true;
-  /// A box set down in a parking space the generator made is tried at the space's own yaw first
-  /// (SuggestPlacements' prefer_region_yaw), before the placements turned by
-  /// PickPlaceParams::placement_turns_rad: the generator checked the fresh grasps that fetch it
-  /// at that yaw (a put-back turned by 0.25 rad left a box at the edge of reach with no grasp
-  /// that fits under the shelf).
-  bool park_at_checked_yaw = true;
   /// A pick whose goal asks for HoldingFor(X, R) is offered only when a place into R (movable
   /// objects aside) can follow it from the end of its lift: HoldingFor's own check, made before
-  /// the pick rather than after it.
+  /// the pick rather than after it (OperatorsTest.PickForARegionOnlyWhenThePlaceIntoItCanFollow).
   bool pick_checks_holding_for = true;
   /// HoldingFor(X, R) may also be achieved by Pick(X, regrasp): X is first set down at a parking
   /// spot from which a forward grasp that fits R reaches it (a KIn of that spot, so a pick and a
   /// place before it), then picked there. The way out when no pick where X stands can be
   /// followed by the place into R (it was parked, put back or dropped in a bad spot); it costs
-  /// the pick and place before it, so the plain Pick is planned first.
+  /// the pick and place before it, so the plain Pick is planned first
+  /// (OperatorsTest.PickForARegionMayGoByWayOfAParkingSpot).
   bool pick_via_parking = true;
   /// Planning time of one pick or place motion (all tiers), seconds.
   double motion_time_limit_s = 5.0;

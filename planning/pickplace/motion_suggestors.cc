@@ -184,14 +184,16 @@ motion::ArmMotion FromHere(
 
 // Where `model` may be set down in `target` (only wholly inside it, under strict_in). In a
 // parking space of the generator's (a parking region the world does not name) a box is tried at
-// the space's yaw first: the generator checked its fresh grasps at that yaw.
+// the space's yaw first (SuggestPlacements' prefer_region_yaw), before the placements turned by
+// PickPlaceParams::placement_turns_rad: the generator checked the fresh grasps that fetch it at
+// that yaw, and a box set down turned can be left at the edge of reach with no grasp that fits
+// under the shelf.
 std::vector<Eigen::Isometry3d> PlacementsInto(
     const Context& ctx, const PickPlaceWorld& world, const motion::PickPlacePlanner& planner,
     const worldmodel::ObjectModel& model, const worldmodel::Region& target,
     const std::optional<Eigen::Isometry3d>& X_tool_object = std::nullopt) {
-  const bool parking_space = ctx.params.park_at_checked_yaw &&
-                             target.kind == worldmodel::RegionKind::kParking &&
-                             world.FindRegion(target.name) == nullptr;
+  const bool parking_space =
+      target.kind == worldmodel::RegionKind::kParking && world.FindRegion(target.name) == nullptr;
   std::vector<Eigen::Isometry3d> targets =
       planner.SuggestPlacements(model, target, X_tool_object, parking_space);
   if (ctx.params.strict_in) {

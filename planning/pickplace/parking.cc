@@ -37,7 +37,7 @@ double OriginAboveBottom(const worldmodel::ObjectModel& object) {
 // first params.reach_ik_solutions; stereo points and the objects in `ignore` aside) and one at
 // the start of an approach of minimum length to it.
 bool ReachesToolPose(const PickPlaceWorld& world, const Eigen::Isometry3d& X_tool,
-                     const std::set<std::string>& ignore, const ParkingParams& params) {
+                     const std::set<std::string>& ignore, const ParkingParams::Fetch& params) {
   const motion::PickPlacePlanner& planner = world.planner();
   const auto& arm = world.robot().arm;
   motion::CollisionQuery query;
@@ -64,7 +64,7 @@ bool ReachesToolPose(const PickPlaceWorld& world, const Eigen::Isometry3d& X_too
 // first params.reach_grasps passes ReachesToolPose and (params.check_grasp_lines) the pick's
 // straight lines; objects in `ignore` aside. `no_fitting` is set when `fit` accepted none.
 bool FetchableAt(const PickPlaceWorld& world, const worldmodel::ObjectModel& moved, double tool_yaw,
-                 const std::set<std::string>& ignore, const ParkingParams& params,
+                 const std::set<std::string>& ignore, const ParkingParams::Fetch& params,
                  const ParkingSpaceGenerator::GraspFit& fit, bool* no_fitting) {
   // The forward grasps of the object there, those whose yaw is nearest tool_yaw first; with a fit
   // required, only those that fit where the object goes next.
@@ -136,7 +136,7 @@ ParkingSpaceGenerator::ParkingSpaceGenerator(const PickPlaceWorld& world,
   }
   std::vector<Eigen::Vector2d> anchors;
   std::vector<Spot> candidates;
-  if (params_.named_parking_first) {
+  if (params_.spots.named_parking_first) {
     for (const auto& region : world_.regions()) {
       if (region.kind != worldmodel::RegionKind::kParking) continue;
       const Eigen::Vector2d xy = region.box.center().head<2>();
@@ -155,9 +155,9 @@ ParkingSpaceGenerator::ParkingSpaceGenerator(const PickPlaceWorld& world,
   }
   // Sampled spots over the table top.
   const worldmodel::OrientedBox& top = table->top;
-  const double step = params_.grid_step_m;
+  const double step = params_.spots.grid_step_m;
   if (!(step > 0)) throw std::invalid_argument("parking: grid_step_m must be positive");
-  if (!(params_.spread_step_m > 0)) {
+  if (!(params_.spots.spread_step_m > 0)) {
     throw std::invalid_argument("parking: spread_step_m must be positive");
   }
   const int nx = static_cast<int>(std::floor(top.half_extents().x() / step));
@@ -169,7 +169,8 @@ ParkingSpaceGenerator::ParkingSpaceGenerator(const PickPlaceWorld& world,
   for (int i = -nx; i <= nx; ++i) {
     for (int j = -ny; j <= ny; ++j) {
       const Eigen::Vector3d p = top.pose() * Eigen::Vector3d(i * step, j * step, 0.0);
-      if ((Eigen::Vector3d(p.x(), p.y(), centre_z) - p_shoulder).norm() > params_.max_reach_m) {
+      if ((Eigen::Vector3d(p.x(), p.y(), centre_z) - p_shoulder).norm() >
+          params_.fetch.max_reach_m) {
         continue;
       }
       candidates.push_back({"table" + Millimetres(p.head<2>()), p.head<2>(), false, false});
@@ -194,9 +195,9 @@ ParkingSpaceGenerator::ParkingSpaceGenerator(const PickPlaceWorld& world,
     if (r.kind == worldmodel::RegionKind::kParking) others.push_back(r.box.center().head<2>());
   }
   const auto spread = [&](const Spot& s) {
-    double d = params_.spread_cap_m;
+    double d = params_.spots.spread_cap_m;
     for (const auto& o : others) d = std::min(d, (s.xy_base - o).norm());
-    return static_cast<int>(std::floor(d / params_.spread_step_m + 1e-9));
+    return static_cast<int>(std::floor(d / params_.spots.spread_step_m + 1e-9));
   };
   const auto distance = [&anchors](const Spot& s) {
     double best = std::numeric_limits<double>::infinity();
@@ -220,15 +221,15 @@ ParkingSpaceGenerator::ParkingSpaceGenerator(const PickPlaceWorld& world,
 }
 
 double ParkingSpaceGenerator::TurnAt(const Eigen::Vector2d& xy) const {
-  if (!params_.face_shoulder) return 0.0;
+  if (!params_.turns.face_shoulder) return 0.0;
   const double away =
       std::atan2(xy.y() - worldmodel::kRightShoulderY, xy.x() + 0.05);  // from the pan axis
   const double turn = std::remainder(away - tool_yaw_now_, 2 * M_PI);
-  return std::abs(turn) < params_.min_turn_rad ? 0.0 : turn;
+  return std::abs(turn) < params_.turns.min_turn_rad ? 0.0 : turn;
 }
 
 std::optional<worldmodel::Region> ParkingSpaceGenerator::Next() {
-  while (given_ < params_.max_candidates && examined_ < params_.max_examined &&
+  while (given_ < params_.spots.max_candidates && examined_ < params_.spots.max_examined &&
          next_ < spots_.size()) {
     const Spot& spot = spots_[next_++];
     ++examined_;
@@ -244,10 +245,10 @@ std::optional<worldmodel::Region> ParkingSpaceGenerator::Passes(const Spot& spot
   // Straight first, then turned half and all the way to face away from the shoulder: near the
   // cabinet a turned arm comes in along its wall, far out only a turned one reaches.
   std::vector<double> turns = {0.0};
-  const bool may_turn = object_.cylinder || !params_.turn_round_objects_only;
+  const bool may_turn = object_.cylinder || !params_.turns.turn_round_objects_only;
   const double full = spot.exact || !may_turn ? 0.0 : TurnAt(spot.xy_base);
   if (full != 0.0) {
-    if (std::abs(0.5 * full) >= params_.min_turn_rad) turns.push_back(0.5 * full);
+    if (std::abs(0.5 * full) >= params_.turns.min_turn_rad) turns.push_back(0.5 * full);
     turns.push_back(full);
   }
   Rejections why;
@@ -294,17 +295,17 @@ bool ParkingSpaceGenerator::InSight(const worldmodel::ObjectModel& moved,
   for (int k = -1; k <= 1; ++k) targets.push_back(facing + k * lateral * across);
   worldmodel::CollisionExceptions near = except;
   near.ignore_stereo_points = true;
-  const int allowed_hidden = static_cast<int>(
-      std::floor((1.0 - params_.min_sight_fraction) * static_cast<double>(targets.size()) + 1e-9));
+  const int allowed_hidden = static_cast<int>(std::floor(
+      (1.0 - params_.sight.min_sight_fraction) * static_cast<double>(targets.size()) + 1e-9));
   int hidden = 0;
   for (const Eigen::Vector3d& target : targets) {
     const Eigen::Vector3d ray = target - eye;
     const double length = ray.norm();
-    if (length <= params_.sight_near_m) continue;
+    if (length <= params_.sight.sight_near_m) continue;
     const Eigen::Vector3d unit = ray / length;
-    const double stop = length - params_.sight_near_m;
-    for (double s = 0.0; s <= stop; s += params_.sight_step_m) {
-      const bool close = length - s < 2 * params_.sight_near_m;
+    const double stop = length - params_.sight.sight_near_m;
+    for (double s = 0.0; s <= stop; s += params_.sight.sight_step_m) {
+      const bool close = length - s < 2 * params_.sight.sight_near_m;
       if (world_.model().collision_map.CheckPoint(eye + s * unit, close ? near : except)) {
         if (++hidden > allowed_hidden) return false;
         break;
@@ -314,8 +315,7 @@ bool ParkingSpaceGenerator::InSight(const worldmodel::ObjectModel& moved,
   return true;
 }
 
-std::optional<worldmodel::Region> ParkingSpaceGenerator::PassesAt(const Spot& spot, double turn,
-                                                                  Rejections& why) const {
+Eigen::Isometry3d ParkingSpaceGenerator::PoseAt(const Spot& spot, double turn) const {
   const worldmodel::TableModel& table = *world_.model().table;
   Eigen::Isometry3d X = motion::UprightObjectPose(object_);  // set down upright
   if (spot.exact) {
@@ -325,11 +325,13 @@ std::optional<worldmodel::Region> ParkingSpaceGenerator::PassesAt(const Spot& sp
     X.translation() << spot.xy_base.x(), spot.xy_base.y(),
         table.height_m + OriginAboveBottom(object_);
   }
-  const worldmodel::ObjectModel moved = MovedObject(object_, X);
-  const worldmodel::OrientedBox& box = moved.box;
-  const Eigen::Vector3d he = box.half_extents();
-  const double clearance = params_.clearance_m;
+  return X;
+}
 
+bool ParkingSpaceGenerator::OnTable(const Spot& spot, const worldmodel::OrientedBox& box,
+                                    Rejections& why) const {
+  const worldmodel::TableModel& table = *world_.model().table;
+  const double clearance = params_.space.clearance_m;
   // Inside the table top, clear of its edges (a recorded pose may be on a shelf: not checked).
   if (!spot.exact) {
     const Eigen::Isometry3d X_top_base = table.top.pose().inverse();
@@ -338,56 +340,61 @@ std::optional<worldmodel::Region> ParkingSpaceGenerator::PassesAt(const Spot& sp
       const Eigen::Vector3d c = X_top_base * corner;
       if (std::abs(c.x()) > the.x() - clearance || std::abs(c.y()) > the.y() - clearance) {
         ++why.off_table;
-        return std::nullopt;
+        return false;
       }
     }
   }
-  // Free in the collision map with room around, and headroom above. Stray stereo points on the
-  // table top do not count, as for the place itself.
-  // The held object is in the hand, wherever the world model shows it.
-  std::set<std::string> ignore = {object_.id};
-  if (world_.robot().arm.held) ignore.insert(world_.robot().arm.held->id);
-  worldmodel::CollisionExceptions except;
-  except.ignore_objects = ignore;
-  except.ignore_stereo_points = true;
-  {
-    Eigen::Isometry3d Xp = box.pose();
-    Xp.translation().z() += 0.005;
-    const worldmodel::OrientedBox probe(
-        Xp, Eigen::Vector3d(he.x() + params_.object_clearance_m,
-                            he.y() + params_.object_clearance_m, std::max(1e-4, he.z() - 0.002)));
-    if (world_.model().collision_map.CheckBox(probe, except)) {
-      ++why.occupied;
-      return std::nullopt;
-    }
-    const double headroom = object_.cylinder
-                                ? std::min(params_.headroom_m, params_.round_headroom_m)
-                                : params_.headroom_m;
-    Eigen::Isometry3d Xc = box.pose();
-    Xc.translation().z() += he.z() + 0.5 * headroom;
-    const worldmodel::OrientedBox column(Xc, Eigen::Vector3d(he.x(), he.y(), 0.5 * headroom));
-    if (world_.model().collision_map.CheckBox(column, except)) {
-      ++why.no_headroom;
-      return std::nullopt;
-    }
-  }
+  return true;
+}
 
+bool ParkingSpaceGenerator::RoomAt(const worldmodel::OrientedBox& box,
+                                   const worldmodel::CollisionExceptions& except,
+                                   Rejections& why) const {
+  const Eigen::Vector3d he = box.half_extents();
+  Eigen::Isometry3d Xp = box.pose();
+  Xp.translation().z() += 0.005;
+  const worldmodel::OrientedBox probe(Xp, Eigen::Vector3d(he.x() + params_.room.object_clearance_m,
+                                                          he.y() + params_.room.object_clearance_m,
+                                                          std::max(1e-4, he.z() - 0.002)));
+  if (world_.model().collision_map.CheckBox(probe, except)) {
+    ++why.occupied;
+    return false;
+  }
+  const double headroom = object_.cylinder
+                              ? std::min(params_.room.headroom_m, params_.room.round_headroom_m)
+                              : params_.room.headroom_m;
+  Eigen::Isometry3d Xc = box.pose();
+  Xc.translation().z() += he.z() + 0.5 * headroom;
+  const worldmodel::OrientedBox column(Xc, Eigen::Vector3d(he.x(), he.y(), 0.5 * headroom));
+  if (world_.model().collision_map.CheckBox(column, except)) {
+    ++why.no_headroom;
+    return false;
+  }
+  return true;
+}
+
+worldmodel::Region ParkingSpaceGenerator::SpaceAt(const Spot& spot,
+                                                  const worldmodel::OrientedBox& box) const {
+  const Eigen::Vector3d he = box.half_extents();
   // The object's box grown by the margin around and above: its floor stays the object's bottom,
   // so that a placement in it stands on the table.
   Eigen::Isometry3d X_spot = box.pose();
-  X_spot.translation().z() += 0.5 * params_.margin_m;
-  const worldmodel::Region region{
+  X_spot.translation().z() += 0.5 * params_.space.margin_m;
+  return worldmodel::Region{
       spot.where + ":" + object_.id, worldmodel::RegionKind::kParking,
-      worldmodel::OrientedBox(X_spot, he + Eigen::Vector3d(params_.margin_m, params_.margin_m,
-                                                           0.5 * params_.margin_m))};
+      worldmodel::OrientedBox(X_spot,
+                              he + Eigen::Vector3d(params_.space.margin_m, params_.space.margin_m,
+                                                   0.5 * params_.space.margin_m))};
+}
 
-  // Clear of the zones to avoid.
+bool ParkingSpaceGenerator::ClearOfAvoided(const Spot& spot, const worldmodel::Region& region,
+                                           bool held, Rejections& why) const {
+  const double clearance = params_.space.clearance_m;
   // Not where the object already is (it would be "in" the space without moving): unless held.
-  const bool held = world_.robot().arm.held && world_.robot().arm.held->id == object_.id;
   if (!held && !spot.exact &&
       worldmodel::Overlaps(object_.shape(), worldmodel::Shape(region.box), clearance)) {
     ++why.occupied;
-    return std::nullopt;
+    return false;
   }
   const worldmodel::Region grown{
       region.name, region.kind,
@@ -405,18 +412,88 @@ std::optional<worldmodel::Region> ParkingSpaceGenerator::PassesAt(const Spot& sp
             world_.validity().Overlaps(m.segment_states[i], m.motion.segments[i].path, {grown});
         if (!o.regions.empty()) {
           ++why.in_avoided_zone;
-          return std::nullopt;
+          return false;
         }
       }
     } else if (worldmodel::Overlaps(region.box, zone.RegionIn(world_).box, clearance)) {
       ++why.in_avoided_zone;
-      return std::nullopt;
+      return false;
     }
   }
+  return true;
+}
 
+bool ParkingSpaceGenerator::Reachable(const Eigen::Isometry3d& X,
+                                      const worldmodel::ObjectModel& moved, double turn,
+                                      const std::set<std::string>& ignore, bool held,
+                                      Rejections& why) const {
+  const worldmodel::OrientedBox& box = moved.box;
+  // Reachable: a forward grasp there with a free IK solution, and the start of its approach.
+  // First the cheap bound: within the arm's reach (pan axis to tool frame, 1.0 m) of the shoulder.
+  const Eigen::Vector3d p_shoulder = ShoulderPosition(world_.robot().arm.torso_m);
+  if ((box.center() - p_shoulder).norm() > params_.fetch.max_reach_m) {
+    ++why.unreachable;
+    return false;
+  }
+  const auto& arm = world_.robot().arm;
+  // Held: the held grasp carried to the spot must reach it (to set the object down).
+  if (held) {
+    const Eigen::Isometry3d X_object_tool =
+        motion::ObjectPose(object_).inverse() * worldmodel::RightArmToolPose(arm.torso_m, arm.q);
+    if (!ReachesToolPose(world_, X * X_object_tool, ignore, params_.fetch)) {
+      ++why.unreachable;
+      return false;
+    }
+  }
+  // A fresh forward grasp there (to pick it up again, when held: a held grasp that sets it down
+  // beside a wall can leave no fresh grasp that reaches it).
+  bool no_fitting = false;
+  if (FetchableAt(world_, moved, tool_yaw_now_ + turn, ignore, params_.fetch, fit_, &no_fitting)) {
+    // Still so with the object fetch_margin_m off the spot along the table, each way.
+    const double d = params_.fetch.fetch_margin_m;
+    if (d <= 0) return true;
+    for (const Eigen::Vector3d& off : {Eigen::Vector3d(d, 0, 0), Eigen::Vector3d(-d, 0, 0),
+                                       Eigen::Vector3d(0, d, 0), Eigen::Vector3d(0, -d, 0)}) {
+      Eigen::Isometry3d X_off = motion::ObjectPose(moved);
+      X_off.translation() += off;
+      if (!FetchableAt(world_, MovedObject(moved, X_off), tool_yaw_now_ + turn, ignore,
+                       params_.fetch, fit_, nullptr)) {
+        ++why.unreachable;
+        return false;
+      }
+    }
+    return true;
+  }
+  if (no_fitting) {
+    ++why.no_fitting_grasp;
+  } else {
+    ++why.unreachable;
+  }
+  return false;
+}
+
+std::optional<worldmodel::Region> ParkingSpaceGenerator::PassesAt(const Spot& spot, double turn,
+                                                                  Rejections& why) const {
+  const Eigen::Isometry3d X = PoseAt(spot, turn);
+  const worldmodel::ObjectModel moved = MovedObject(object_, X);
+  const worldmodel::OrientedBox& box = moved.box;
+  if (!OnTable(spot, box, why)) return std::nullopt;
+  // Free in the collision map with room around, and headroom above. Stray stereo points on the
+  // table top do not count, as for the place itself.
+  // The held object is in the hand, wherever the world model shows it.
+  std::set<std::string> ignore = {object_.id};
+  if (world_.robot().arm.held) ignore.insert(world_.robot().arm.held->id);
+  worldmodel::CollisionExceptions except;
+  except.ignore_objects = ignore;
+  except.ignore_stereo_points = true;
+  if (!RoomAt(box, except, why)) return std::nullopt;
+  const worldmodel::Region region = SpaceAt(spot, box);
+  // Clear of the zones to avoid.
+  const bool held = world_.robot().arm.held && world_.robot().arm.held->id == object_.id;
+  if (!ClearOfAvoided(spot, region, held, why)) return std::nullopt;
   // In sight of the camera (cheaper than the reach below, and a hidden spot fails often: right of
   // the cabinet, behind its wall).
-  if (params_.require_line_of_sight && !spot.exact) {
+  if (params_.sight.require_line_of_sight && !spot.exact) {
     worldmodel::CollisionExceptions sight;
     sight.ignore_objects = ignore;
     if (!InSight(moved, sight)) {
@@ -424,49 +501,8 @@ std::optional<worldmodel::Region> ParkingSpaceGenerator::PassesAt(const Spot& sp
       return std::nullopt;
     }
   }
-
-  // Reachable: a forward grasp there with a free IK solution, and the start of its approach.
-  // First the cheap bound: within the arm's reach (pan axis to tool frame, 1.0 m) of the shoulder.
-  const Eigen::Vector3d p_shoulder = ShoulderPosition(world_.robot().arm.torso_m);
-  if ((box.center() - p_shoulder).norm() > params_.max_reach_m) {
-    ++why.unreachable;
-    return std::nullopt;
-  }
-  const auto& arm = world_.robot().arm;
-  // Held: the held grasp carried to the spot must reach it (to set the object down).
-  if (held) {
-    const Eigen::Isometry3d X_object_tool =
-        motion::ObjectPose(object_).inverse() * worldmodel::RightArmToolPose(arm.torso_m, arm.q);
-    if (!ReachesToolPose(world_, X * X_object_tool, ignore, params_)) {
-      ++why.unreachable;
-      return std::nullopt;
-    }
-  }
-  // A fresh forward grasp there (to pick it up again, when held: a held grasp that sets it down
-  // beside a wall can leave no fresh grasp that reaches it).
-  bool no_fitting = false;
-  if (FetchableAt(world_, moved, tool_yaw_now_ + turn, ignore, params_, fit_, &no_fitting)) {
-    // Still so with the object fetch_margin_m off the spot along the table, each way.
-    const double d = params_.fetch_margin_m;
-    if (d <= 0) return region;
-    for (const Eigen::Vector3d& off : {Eigen::Vector3d(d, 0, 0), Eigen::Vector3d(-d, 0, 0),
-                                       Eigen::Vector3d(0, d, 0), Eigen::Vector3d(0, -d, 0)}) {
-      Eigen::Isometry3d X_off = motion::ObjectPose(moved);
-      X_off.translation() += off;
-      if (!FetchableAt(world_, MovedObject(moved, X_off), tool_yaw_now_ + turn, ignore, params_,
-                       fit_, nullptr)) {
-        ++why.unreachable;
-        return std::nullopt;
-      }
-    }
-    return region;
-  }
-  if (no_fitting) {
-    ++why.no_fitting_grasp;
-  } else {
-    ++why.unreachable;
-  }
-  return std::nullopt;
+  if (!Reachable(X, moved, turn, ignore, held, why)) return std::nullopt;
+  return region;
 }
 
 std::vector<worldmodel::Region> SuggestParkingSpaces(

@@ -38,7 +38,7 @@ Suggestor ParkingSuggestor(const std::shared_ptr<Context>& ctx, std::string obje
     // in a grasp that fits R. GraspFits depends on the grasp relative to the object only, so it
     // is remembered by that.
     const std::vector<worldmodel::Region> destinations = Destinations(world, q.goal, object);
-    if (ctx->params.parking_needs_fitting_grasp && !destinations.empty()) {
+    if (!destinations.empty()) {
       const motion::PickPlacePlanner& planner = PlannerOf(world, *ctx);
       auto known = std::make_shared<std::map<std::string, bool>>();
       generator->RequireFittingGrasp(

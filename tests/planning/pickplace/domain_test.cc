@@ -122,9 +122,46 @@ TEST(OperatorsTest, PlaceByLevel) {
                "ClearX(" + id + ", {thing1})", "ArmAtStartOf(" + id + ")"}));
 }
 
+// Into a goal region Place asks for HoldingFor (a grasp the object can be set down there from),
+// into another region for Holding; with regrasp_for_place off, always for Holding.
+TEST(OperatorsTest, PlaceIntoAGoalRegionAsksForAGraspThatFitsIt) {
+  const auto w = MakeWorld(SwapScene());
+  const hpn::Goal goal{In("thing1", "loc_back")};
+  const auto level2 = [&](const DomainParams& params, const char* region) {
+    const hpn::Domain d = MakePickPlaceDomain(params);
+    auto ops = Achievers(d, "Place", In("thing1", region), goal, *w);
+    EXPECT_EQ(ops.size(), 1u);
+    return ops.empty() ? std::vector<std::string>{} : Pre(ops[0], *w, 2);
+  };
+  EXPECT_EQ(level2({}, "loc_back"),
+            S({"ScannedTable", "ClearX(loc_back, {thing1})", "HoldingFor(thing1, loc_back)"}));
+  EXPECT_EQ(level2({}, "park_a"),
+            S({"ScannedTable", "ClearX(park_a, {thing1})", "Holding(thing1)"}));
+  DomainParams off;
+  off.regrasp_for_place = false;
+  EXPECT_EQ(level2(off, "loc_back"),
+            S({"ScannedTable", "ClearX(loc_back, {thing1})", "Holding(thing1)"}));
+}
+
+// The zones a parking space stays clear of: those the goal names, and every goal region of the
+// world besides (parking_avoids_goal_regions), each once.
+TEST(OperatorsTest, ProtectedZonesAreTheGoalsAndTheWorldsGoalRegions) {
+  const auto w = MakeWorld(SwapScene());
+  const hpn::Goal goal{In("thing1", "park_a"), hpn::Not(Overlaps("thing0", "loc_back"))};
+  const auto names = [&](const DomainParams& params) {
+    std::vector<std::string> out;
+    for (const Zone& z : ProtectedZones(goal, *w, params)) out.push_back(z.name());
+    return out;
+  };
+  EXPECT_EQ(names({}), (std::vector<std::string>{"park_a", "loc_back", "loc_front"}));
+  DomainParams goal_only;
+  goal_only.parking_avoids_goal_regions = false;
+  EXPECT_EQ(names(goal_only), (std::vector<std::string>{"park_a", "loc_back"}));
+}
+
 // An arm stopped part-way through a move leaves the held box tilted in the hand: it is still set
 // down standing up. Placements (and parking spots for it) are upright, and a place motion to them
-// exists; the tilted box itself fits no placement (trial 9 of seed 1 stopped holding the can so).
+// exists; the tilted box itself fits no placement.
 TEST(OperatorsTest, AHeldObjectTiltedInTheHandIsSetDownUpright) {
   auto scene = SwapScene();
   const auto w = MakeWorld(scene);

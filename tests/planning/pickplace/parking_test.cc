@@ -44,14 +44,14 @@ TEST(ParkingTest, SpacesAreOnTheTableSizedClearAndReachable) {
     ParkingParams params;
     const auto spaces = SuggestParkingSpaces(*w, object, avoid, params);
     ASSERT_GE(spaces.size(), 2u) << id;
-    EXPECT_EQ(spaces.size(), static_cast<std::size_t>(params.max_candidates));
+    EXPECT_EQ(spaces.size(), static_cast<std::size_t>(params.spots.max_candidates));
     // Farthest from the other movable object first, in steps of spread_step_m.
     const worldmodel::ObjectModel& other =
         *w->model().FindObject(id == std::string("thing0") ? "thing1" : "thing0");
     const auto spread = [&](const worldmodel::Region& s) {
       const double d = (s.box.center().head<2>() - other.box.center().head<2>()).norm();
       return static_cast<int>(
-          std::floor(std::min(d, params.spread_cap_m) / params.spread_step_m + 1e-9));
+          std::floor(std::min(d, params.spots.spread_cap_m) / params.spots.spread_step_m + 1e-9));
     };
     for (std::size_t i = 1; i < spaces.size(); ++i) {
       EXPECT_GE(spread(spaces[i - 1]), spread(spaces[i]))
@@ -61,8 +61,10 @@ TEST(ParkingTest, SpacesAreOnTheTableSizedClearAndReachable) {
     for (const auto& s : spaces) {
       EXPECT_EQ(s.kind, worldmodel::RegionKind::kParking);
       // Sized by the object's own box (plus the margin), not a fixed 3 x 3 x 30 cm box.
-      EXPECT_NEAR(s.box.half_extents().x(), object.box.half_extents().x() + params.margin_m, 1e-9);
-      EXPECT_NEAR(s.box.half_extents().y(), object.box.half_extents().y() + params.margin_m, 1e-9);
+      EXPECT_NEAR(s.box.half_extents().x(), object.box.half_extents().x() + params.space.margin_m,
+                  1e-9);
+      EXPECT_NEAR(s.box.half_extents().y(), object.box.half_extents().y() + params.space.margin_m,
+                  1e-9);
       // Its floor on the table top, its footprint inside the table top.
       EXPECT_NEAR(s.box.center().z() - s.box.half_extents().z(), table.height_m, 1e-6) << s.name;
       for (const auto& c : s.box.Corners()) {
@@ -127,11 +129,11 @@ TEST(ParkingTest, ARoundObjectMayBeParkedInTheCompartmentBesideTheGoalRegions) {
     return inside;
   };
   ParkingParams all;
-  all.max_candidates = 1000;
+  all.spots.max_candidates = 1000;
   EXPECT_GT(count_inside("thing0", all), 0);
   EXPECT_EQ(count_inside("thing1", all), 0);
   ParkingParams same = all;
-  same.round_headroom_m = same.headroom_m;
+  same.room.round_headroom_m = same.room.headroom_m;
   EXPECT_EQ(count_inside("thing0", same), 0);
 }
 
@@ -164,6 +166,46 @@ TEST(ParkingTest, ProtectedRegionsAndPutBackFirst) {
   EXPECT_THROW(ParkingSpaceGenerator(tableless, box, {}), std::invalid_argument);
 }
 
+// The box's yaw in each space, less its yaw where it stands (radians, in (-pi, pi]).
+std::vector<double> TurnsOf(const std::vector<worldmodel::Region>& spaces,
+                            const worldmodel::ObjectModel& object) {
+  std::vector<double> turns;
+  for (const auto& s : spaces) {
+    turns.push_back(std::remainder(
+        worldmodel::YawOf(s.box.pose()) - worldmodel::YawOf(object.box.pose()), 2 * M_PI));
+  }
+  return turns;
+}
+
+// Where the box cannot be set down as it stands, it is turned to face away from the right
+// shoulder (turns.face_shoulder); without that, or when only round objects may turn
+// (turns.turn_round_objects_only), every space keeps the box's own yaw.
+TEST(ParkingTest, ObjectsAreTurnedToFaceAwayFromTheShoulder) {
+  const auto w = MakeWorld(SwapScene());
+  const worldmodel::ObjectModel& box = *w->model().FindObject("thing1");
+  const std::vector<Zone> avoid = {Zone::Named("loc_back"), Zone::Named("loc_front")};
+  ParkingParams params;
+  params.spots.max_candidates = 40;
+  int turned = 0;
+  for (const double turn : TurnsOf(SuggestParkingSpaces(*w, box, avoid, params), box)) {
+    if (std::abs(turn) > 1e-6) {
+      ++turned;
+      EXPECT_GE(std::abs(turn), params.turns.min_turn_rad - 1e-9);
+    }
+  }
+  EXPECT_GT(turned, 0);
+  ParkingParams straight = params;
+  straight.turns.face_shoulder = false;
+  const auto unturned = SuggestParkingSpaces(*w, box, avoid, straight);
+  EXPECT_FALSE(unturned.empty());
+  for (const double turn : TurnsOf(unturned, box)) EXPECT_NEAR(turn, 0.0, 1e-6);
+  ParkingParams round_only = params;
+  round_only.turns.turn_round_objects_only = true;
+  const auto boxes_unturned = SuggestParkingSpaces(*w, box, avoid, round_only);
+  EXPECT_FALSE(boxes_unturned.empty());
+  for (const double turn : TurnsOf(boxes_unturned, box)) EXPECT_NEAR(turn, 0.0, 1e-6);
+}
+
 // A held object is set down in its held grasp and picked up again in a fresh one: a spot needs
 // both. With no fresh grasp to try (reach_grasps 0), the held box gets no spot; with them, every
 // spot it gets has a fresh grasp the arm reaches.
@@ -185,7 +227,7 @@ TEST(ParkingTest, AHeldObjectIsParkedOnlyWhereAFreshGraspReachesItToo) {
     EXPECT_TRUE(ReachableByBruteForce(*w, there)) << s.name;
   }
   ParkingParams no_fresh_grasp;
-  no_fresh_grasp.reach_grasps = 0;
+  no_fresh_grasp.fetch.reach_grasps = 0;
   EXPECT_TRUE(SuggestParkingSpaces(*holding, box, avoid, no_fresh_grasp).empty());
 }
 
@@ -230,16 +272,16 @@ TEST(ParkingTest, SpotsHiddenFromTheCameraAreTurnedDown) {
   const worldmodel::ObjectModel& can = *w->model().FindObject("thing0");
   const std::vector<Zone> avoid = {Zone::Named("loc_back"), Zone::Named("loc_front")};
   ParkingParams params;
-  params.max_candidates = 400;
-  params.named_parking_first = false;
-  params.require_line_of_sight = false;
+  params.spots.max_candidates = 400;
+  params.spots.named_parking_first = false;
+  params.sight.require_line_of_sight = false;
   int hidden = 0;
   for (const auto& s : SuggestParkingSpaces(*w, can, avoid, params)) {
     hidden += TopSeenPastTheCabinet(*w, s) ? 0 : 1;
   }
   EXPECT_GT(hidden, 0) << "the scene has reachable spots behind the cabinet";
 
-  params.require_line_of_sight = true;
+  params.sight.require_line_of_sight = true;
   ParkingSpaceGenerator seeing(*w, can, avoid, params);
   int offered = 0;
   while (auto s = seeing.Next()) {
@@ -316,12 +358,12 @@ TEST(ParkingTest, ASpotIsFetchableOnlyWhereThePicksStraightLinesWork) {
   from.translation() = Eigen::Vector3d(0.72, -0.60, 0.0);
   from.translation().z() = w->model().table->height_m + box.box.half_extents().z();
   ParkingParams params;
-  params.reach_grasps = 2;
-  params.check_grasp_lines = false;
+  params.fetch.reach_grasps = 2;
+  params.fetch.check_grasp_lines = false;
   const auto ik_only = SuggestParkingSpaces(*w, box, {}, params, from);
   ASSERT_FALSE(ik_only.empty());
   EXPECT_EQ(ik_only.front().name, "from(720,-600):thing1");
-  params.check_grasp_lines = true;
+  params.fetch.check_grasp_lines = true;
   const auto lines = SuggestParkingSpaces(*w, box, {}, params, from);
   ASSERT_FALSE(lines.empty());
   EXPECT_NE(lines.front().name, "from(720,-600):thing1");
@@ -374,8 +416,8 @@ TEST(ParkingTest, APickTriesFartherIkSolutionsWhenTheNearestFail) {
 }
 
 // park_a, 7.5 cm right of the cabinet's right wall: the box is fetchable there, but not 5 mm off
-// it (trial run 154: a box parked there and seen 5 mm nearer the wall was reached by no grasp, all
-// touched the wall). With fetch_margin_m the spot is turned down; farther out it is kept.
+// it (a box parked there and seen 5 mm nearer the wall is reached by no grasp, all touch the
+// wall). With fetch_margin_m the spot is turned down; farther out it is kept.
 TEST(ParkingTest, ASpotStaysFetchableWithTheObjectAFewMillimetresOff) {
   const auto w = MakeWorld(SwapScene());
   const worldmodel::ObjectModel& box = *w->model().FindObject("thing1");
@@ -387,12 +429,12 @@ TEST(ParkingTest, ASpotStaysFetchableWithTheObjectAFewMillimetresOff) {
   };
   const auto first_spot = [&](double x, double y, double margin) {
     ParkingParams params;
-    params.max_candidates = 1;
-    params.fetch_margin_m = margin;
+    params.spots.max_candidates = 1;
+    params.fetch.fetch_margin_m = margin;
     const auto spaces = SuggestParkingSpaces(*w, box, {}, params, box_at(x, y));
     return spaces.empty() ? std::string("none") : spaces.front().name;
   };
-  const double margin = ParkingParams().fetch_margin_m;
+  const double margin = ParkingParams().fetch.fetch_margin_m;
   ASSERT_GE(margin, 0.005);
   const auto offs = {Eigen::Vector2d(margin, 0), Eigen::Vector2d(-margin, 0),
                      Eigen::Vector2d(0, margin), Eigen::Vector2d(0, -margin)};
