@@ -251,27 +251,42 @@ void Visit(V& v, planning::pickplace::OperatorCosts& p) {
 
 template <class V>
 void Visit(V& v, planning::pickplace::ParkingParams& p) {
-  v("grid_step_m", p.grid_step_m);
-  v("margin_m", p.margin_m);
-  v("clearance_m", p.clearance_m);
-  v("object_clearance_m", p.object_clearance_m);
-  v("headroom_m", p.headroom_m);
-  v("round_headroom_m", p.round_headroom_m);
-  v("require_line_of_sight", p.require_line_of_sight);
-  v("min_sight_fraction", p.min_sight_fraction);
-  v("sight_step_m", p.sight_step_m);
-  v("sight_near_m", p.sight_near_m);
-  v("reach_grasps", p.reach_grasps);
-  v("reach_ik_solutions", p.reach_ik_solutions);
-  v("check_grasp_lines", p.check_grasp_lines);
-  v("grasp_line_solutions", p.grasp_line_solutions);
-  v("fetch_margin_m", p.fetch_margin_m);
-  v("max_reach_m", p.max_reach_m);
-  v("max_examined", p.max_examined);
-  v("named_parking_first", p.named_parking_first);
-  v("spread_cap_m", p.spread_cap_m);
-  v("spread_step_m", p.spread_step_m);
-  v("face_shoulder", p.face_shoulder);
+  v.Group("spots", [&] {
+    v("grid_step_m", p.spots.grid_step_m);
+    v("named_parking_first", p.spots.named_parking_first);
+    v("spread_cap_m", p.spots.spread_cap_m);
+    v("spread_step_m", p.spots.spread_step_m);
+    v("max_examined", p.spots.max_examined);
+    v("max_candidates", p.spots.max_candidates);
+  });
+  v.Group("space", [&] {
+    v("margin_m", p.space.margin_m);
+    v("clearance_m", p.space.clearance_m);
+  });
+  v.Group("room", [&] {
+    v("object_clearance_m", p.room.object_clearance_m);
+    v("headroom_m", p.room.headroom_m);
+    v("round_headroom_m", p.room.round_headroom_m);
+  });
+  v.Group("sight", [&] {
+    v("require_line_of_sight", p.sight.require_line_of_sight);
+    v("min_sight_fraction", p.sight.min_sight_fraction);
+    v("sight_step_m", p.sight.sight_step_m);
+    v("sight_near_m", p.sight.sight_near_m);
+  });
+  v.Group("turns", [&] {
+    v("face_shoulder", p.turns.face_shoulder);
+    v("turn_round_objects_only", p.turns.turn_round_objects_only);
+    v("min_turn_rad", p.turns.min_turn_rad);
+  });
+  v.Group("fetch", [&] {
+    v("max_reach_m", p.fetch.max_reach_m);
+    v("reach_grasps", p.fetch.reach_grasps);
+    v("reach_ik_solutions", p.fetch.reach_ik_solutions);
+    v("check_grasp_lines", p.fetch.check_grasp_lines);
+    v("grasp_line_solutions", p.fetch.grasp_line_solutions);
+    v("fetch_margin_m", p.fetch.fetch_margin_m);
+  });
 }
 
 template <class V>
@@ -284,8 +299,6 @@ void Visit(V& v, planning::pickplace::DomainParams& p) {
   v("parking_avoids_goal_regions", p.parking_avoids_goal_regions);
   v.Group("parking", [&] { Visit(v, p.parking); });
   v("regrasp_for_place", p.regrasp_for_place);
-  v("parking_needs_fitting_grasp", p.parking_needs_fitting_grasp);
-  v("park_at_checked_yaw", p.park_at_checked_yaw);
   v("pick_checks_holding_for", p.pick_checks_holding_for);
   v("pick_via_parking", p.pick_via_parking);
   v("motion_time_limit_s", p.motion_time_limit_s);
