@@ -4,6 +4,8 @@ find_package(ompl REQUIRED)
 add_library(pickplace_motion
   arm_planner.cc
   collision_checker.cc
+  collision_robot_model.cc
+  collision_world_layers.cc
   distance_grid.cc
   grasps.cc
   ik.cc
