@@ -9,6 +9,7 @@
 #include <tuple>
 
 #include "planning/motion/motion_types.h"
+#include "planning/motion/path_contact.h"
 #include "worldmodel/overlap.h"
 #include "worldmodel/robot/pr2_model.h"
 #include "worldmodel/shape.h"
@@ -386,10 +387,9 @@ pipeline::SensorFrame SimulatedRobot::LookAt(const Eigen::Vector3d& p_base) {
   return Capture(false);
 }
 
-ArmResult SimulatedRobot::RunArm(const std::vector<ArmStep>& steps) {
-  ArmResult result;
+void SimulatedRobot::ValidateSteps(const std::vector<ArmStep>& steps, ArmResult* result_out) const {
+  ArmResult& result = *result_out;
   const auto& limits = worldmodel::Pr2RightArmJoints();
-  // Validate before anything moves.
   bool first_path = true;
   for (const auto& step : steps) {
     if (step.kind != ArmStep::Kind::kPath) continue;
@@ -421,6 +421,111 @@ ArmResult SimulatedRobot::RunArm(const std::vector<ArmStep>& steps) {
       first_path = false;
     }
   }
+}
+
+void SimulatedRobot::Slip(const ArmStep& step, int sample, int total, Solids* solids,
+                          std::vector<std::string>* notes) {
+  const std::string id = *held_;
+  std::string released;
+  Release(&released);
+  scene_.robot.right_gripper_m = 0.0;  // the fingers close on nothing
+  sensors_stale_ = true;
+  *solids = SolidsInBase();  // the dropped object is an obstacle now
+  const std::size_t onto = released.find(" onto ");
+  const std::string what = id + " slipped out of the gripper at " +
+                           std::to_string(static_cast<int>(std::lround(100.0 * sample / total))) +
+                           " % of " + step.name + " and dropped" +
+                           (onto == std::string::npos ? std::string() : released.substr(onto));
+  notes->push_back(what);
+  Fired(SimFault::kSlip, grasps_, what);
+}
+
+bool SimulatedRobot::RunPath(const ArmStep& step, ArmResult* result_out,
+                             std::vector<std::string>* notes_out) {
+  ArmResult& result = *result_out;
+  std::vector<std::string>& notes = *notes_out;
+  const auto& limits = worldmodel::Pr2RightArmJoints();
+  ++path_steps_;
+  const bool stops = path_steps_ == params_.faults.stop_on_path_step;
+  const bool slips = slip_armed_ && held_.has_value();
+  slip_armed_ = false;
+  // The path from where the arm is through every waypoint, checked densely.
+  planning::motion::ArmPath through;
+  through.push_back(scene_.robot.right_arm);
+  through.insert(through.end(), step.path.begin(), step.path.end());
+  const planning::motion::PathResolution resolution{params_.check_resolution_m, kHeldReachM};
+  int total = 0;
+  for (const int n : planning::motion::PathStepCounts(through, resolution)) total += n;
+  Solids solids = SolidsInBase();
+  std::map<std::tuple<std::string, int, std::string>, std::size_t> index;
+  int sample = 0;
+  // The samples at which the scheduled faults strike (at least one sample in).
+  const int stop_at =
+      stops ? std::max(1, static_cast<int>(std::lround(params_.faults.stop_fraction * total))) : -1;
+  const int slip_at =
+      slips ? std::max(1, static_cast<int>(std::lround(params_.faults.slip_fraction * total))) : -1;
+  bool stopped = false;
+  Eigen::Vector3d last_observed = ToolPose().translation();
+  double dt = 0.0;  // the segment's duration at the velocity limits
+  planning::motion::WalkPath(through, resolution, [&](const planning::motion::PathStep& at) {
+    if (at.step == 1) {
+      const ArmJoints& a = through[at.segment];
+      const ArmJoints& b = through[at.segment + 1];
+      dt = 0.0;
+      for (int j = 0; j < 7; ++j) {
+        dt = std::max(dt,
+                      std::abs(b[j] - a[j]) / (params_.velocity_fraction * limits[j].max_velocity));
+      }
+    }
+    if (sample == stop_at) {
+      stopped = true;
+      return false;
+    }
+    ++sample;
+    result.duration_s += dt / at.steps;
+    if (sample == slip_at && held_) Slip(step, sample, total, &solids, &notes);
+    const ArmJoints q = at.q;
+    scene_.robot.right_arm = q;
+    MoveHeld();
+    for (RobotContact c : Check(solids, q)) {
+      c.step = step.name;
+      const auto key = std::make_tuple(c.part, c.link, c.hit);
+      auto it = index.find(key);
+      if (it == index.end()) {
+        c.first_fraction = static_cast<double>(sample) / total;
+        index.emplace(key, result.contacts.size());
+        result.contacts.push_back(c);
+      } else {
+        RobotContact& seen = result.contacts[it->second];
+        seen.depth_m = std::max(seen.depth_m, c.depth_m);
+        ++seen.samples;
+      }
+    }
+    const Eigen::Vector3d tool = ToolPose().translation();
+    if ((tool - last_observed).norm() >= params_.observe_step_m) {
+      last_observed = tool;
+      Observe(step.name);
+    }
+    return true;
+  });
+  sensors_stale_ = true;
+  Observe(step.name);
+  if (stopped) {
+    const std::string what = step.name + " stopped at " +
+                             std::to_string(static_cast<int>(std::lround(100.0 * sample / total))) +
+                             " % of the step; the remaining steps did not run";
+    result.status = ArmStatus::kStopped;
+    notes.push_back(what);
+    Fired(SimFault::kStop, path_steps_, what);
+    return false;
+  }
+  return true;
+}
+
+ArmResult SimulatedRobot::RunArm(const std::vector<ArmStep>& steps) {
+  ArmResult result;
+  // Validate before anything moves.
+  ValidateSteps(steps, &result);
   if (result.status == ArmStatus::kRejected) {
     result.gripper_opening_m = scene_.robot.right_gripper_m;
     result.holding = held_.has_value();
@@ -455,102 +560,7 @@ ArmResult SimulatedRobot::RunArm(const std::vector<ArmStep>& steps) {
       continue;
     }
     if (step.path.empty()) continue;
-    ++path_steps_;
-    const bool stops = path_steps_ == params_.faults.stop_on_path_step;
-    const bool slips = slip_armed_ && held_.has_value();
-    slip_armed_ = false;
-    // The path from where the arm is through every waypoint, checked densely.
-    std::vector<ArmJoints> through;
-    through.push_back(scene_.robot.right_arm);
-    through.insert(through.end(), step.path.begin(), step.path.end());
-    std::vector<int> counts;
-    int total = 0;
-    for (std::size_t i = 1; i < through.size(); ++i) {
-      counts.push_back(planning::motion::DenseSteps(through[i - 1], through[i],
-                                                    params_.check_resolution_m, kHeldReachM));
-      total += counts.back();
-    }
-    Solids solids = SolidsInBase();
-    std::map<std::tuple<std::string, int, std::string>, std::size_t> index;
-    int sample = 0;
-    // The samples at which the scheduled faults strike (at least one sample in).
-    const int stop_at =
-        stops ? std::max(1, static_cast<int>(std::lround(params_.faults.stop_fraction * total)))
-              : -1;
-    const int slip_at =
-        slips ? std::max(1, static_cast<int>(std::lround(params_.faults.slip_fraction * total)))
-              : -1;
-    bool stopped = false;
-    Eigen::Vector3d last_observed = ToolPose().translation();
-    for (std::size_t i = 1; i < through.size() && !stopped; ++i) {
-      const ArmJoints& a = through[i - 1];
-      const ArmJoints& b = through[i];
-      double dt = 0.0;
-      for (int j = 0; j < 7; ++j) {
-        dt = std::max(dt,
-                      std::abs(b[j] - a[j]) / (params_.velocity_fraction * limits[j].max_velocity));
-      }
-      if (counts[i - 1] < 1) result.duration_s += dt;
-      for (int k = 1; k <= counts[i - 1]; ++k) {
-        if (sample == stop_at) {
-          stopped = true;
-          break;
-        }
-        ++sample;
-        result.duration_s += dt / counts[i - 1];
-        if (sample == slip_at && held_) {
-          const std::string id = *held_;
-          std::string released;
-          Release(&released);
-          scene_.robot.right_gripper_m = 0.0;  // the fingers close on nothing
-          sensors_stale_ = true;
-          solids = SolidsInBase();  // the dropped object is an obstacle now
-          const std::size_t onto = released.find(" onto ");
-          const std::string what =
-              id + " slipped out of the gripper at " +
-              std::to_string(static_cast<int>(std::lround(100.0 * sample / total))) + " % of " +
-              step.name + " and dropped" +
-              (onto == std::string::npos ? std::string() : released.substr(onto));
-          notes.push_back(what);
-          Fired(SimFault::kSlip, grasps_, what);
-        }
-        const ArmJoints q =
-            planning::motion::Interpolate(a, b, static_cast<double>(k) / counts[i - 1]);
-        scene_.robot.right_arm = q;
-        MoveHeld();
-        for (RobotContact c : Check(solids, q)) {
-          c.step = step.name;
-          const auto key = std::make_tuple(c.part, c.link, c.hit);
-          auto it = index.find(key);
-          if (it == index.end()) {
-            c.first_fraction = static_cast<double>(sample) / total;
-            index.emplace(key, result.contacts.size());
-            result.contacts.push_back(c);
-          } else {
-            RobotContact& seen = result.contacts[it->second];
-            seen.depth_m = std::max(seen.depth_m, c.depth_m);
-            ++seen.samples;
-          }
-        }
-        const Eigen::Vector3d tool = ToolPose().translation();
-        if ((tool - last_observed).norm() >= params_.observe_step_m) {
-          last_observed = tool;
-          Observe(step.name);
-        }
-      }
-    }
-    sensors_stale_ = true;
-    Observe(step.name);
-    if (stopped) {
-      const std::string what =
-          step.name + " stopped at " +
-          std::to_string(static_cast<int>(std::lround(100.0 * sample / total))) +
-          " % of the step; the remaining steps did not run";
-      result.status = ArmStatus::kStopped;
-      notes.push_back(what);
-      Fired(SimFault::kStop, path_steps_, what);
-      break;
-    }
+    if (!RunPath(step, &result, &notes)) break;
   }
   sensors_.AdvanceClock(result.duration_s);
   slip_armed_ = false;  // a slip belongs to the command that grasped

@@ -155,6 +155,15 @@ class SimulatedRobot : public Robot {
   struct Solids;
   Solids SolidsInBase() const;
   std::vector<RobotContact> Check(const Solids& solids, const worldmodel::ArmJoints& q) const;
+  /// Rejects (ArmStatus::kRejected, with why) steps with a waypoint that is not finite or
+  /// outside the joint limits, or whose first path does not start where the arm is.
+  void ValidateSteps(const std::vector<ArmStep>& steps, ArmResult* result) const;
+  /// Runs one path step, checked densely, adding its time, contacts and notes to `result` and
+  /// `notes`; false when the scheduled stop fault ended it there.
+  bool RunPath(const ArmStep& step, ArmResult* result, std::vector<std::string>* notes);
+  /// The scheduled slip at `sample` of `total`: the held object drops and becomes a solid.
+  void Slip(const ArmStep& step, int sample, int total, Solids* solids,
+            std::vector<std::string>* notes);
   void MoveHeld();
   bool Grasp(std::string* message);
   void Release(std::string* message);

@@ -10,6 +10,7 @@ add_library(pickplace_motion
   grasps.cc
   ik.cc
   motion_types.cc
+  path_contact.cc
   pick_place.cc
   straight_line.cc
   trajectory_validity.cc

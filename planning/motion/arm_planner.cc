@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 
 #include <ompl/base/MotionValidator.h>
@@ -33,6 +34,7 @@
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
+#include "planning/motion/path_contact.h"
 #include "worldmodel/robot/pr2_model.h"
 #include "worldmodel/shape.h"
 
@@ -140,19 +142,24 @@ bool StateValid(const CollisionChecker& checker, const RobotState& like,
   return !checker.InCollision(s, query);
 }
 
+// The first state along `path` (its first waypoint too when `include_start`) that collides.
+std::optional<PathStep> FirstCollision(const CollisionChecker& checker, const RobotState& like,
+                                       const ArmPath& path, const CollisionQuery& query,
+                                       double resolution_m, double held_reach_m,
+                                       bool include_start) {
+  return FirstContactStep(
+      path, {resolution_m, held_reach_m, include_start},
+      [&](const worldmodel::ArmJoints& q) { return !StateValid(checker, like, q, query); });
+}
+
 bool SegmentValid(const CollisionChecker& checker, const RobotState& like,
                   const worldmodel::ArmJoints& a, const worldmodel::ArmJoints& b,
                   const CollisionQuery& query, double resolution_m, double held_reach_m,
                   double* last_valid_t = nullptr) {
-  const int n = DenseSteps(a, b, resolution_m, held_reach_m);
-  for (int i = 1; i <= n; ++i) {
-    const double t = static_cast<double>(i) / n;
-    if (!StateValid(checker, like, Interpolate(a, b, t), query)) {
-      if (last_valid_t) *last_valid_t = static_cast<double>(i - 1) / n;
-      return false;
-    }
-  }
-  return true;
+  const auto hit = FirstCollision(checker, like, {a, b}, query, resolution_m, held_reach_m, false);
+  if (!hit) return true;
+  if (last_valid_t) *last_valid_t = static_cast<double>(hit->step - 1) / hit->steps;
+  return false;
 }
 
 // OMPL's default motion validator steps by a fraction of the space's extent (0.111 rad here with
@@ -243,17 +250,11 @@ bool PathIsValid(const CollisionChecker& checker, const RobotState& like, const 
     }
   }
   const double reach = HeldReachM(like);
-  if (!StateValid(checker, like, path.front(), query)) {
-    if (first_bad) *first_bad = 0;
-    return false;
-  }
-  for (std::size_t i = 1; i < path.size(); ++i) {
-    if (!SegmentValid(checker, like, path[i - 1], path[i], query, resolution_m, reach)) {
-      if (first_bad) *first_bad = static_cast<int>(i - 1);
-      return false;
-    }
-  }
-  return true;
+  // The first waypoint, then every segment's steps: the failing segment, or 0 for the start.
+  const auto hit = FirstCollision(checker, like, path, query, resolution_m, reach, true);
+  if (!hit) return true;
+  if (first_bad) *first_bad = static_cast<int>(hit->segment);
+  return false;
 }
 
 MoveResult PlanMove(const CollisionChecker& checker, const RobotState& start,

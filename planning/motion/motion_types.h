@@ -58,7 +58,8 @@ class Deadline {
 double MaxPointDisplacementM(const worldmodel::ArmJoints& dq, double held_reach_m = 0.3);
 
 /// Number of equal steps that keep every point's displacement at or below `resolution_m` between
-/// a and b (at least 1).
+/// a and b (at least 1). Checks along a path walk it with WalkPath (path_contact.h), which uses
+/// this and Interpolate.
 int DenseSteps(const worldmodel::ArmJoints& a, const worldmodel::ArmJoints& b, double resolution_m,
                double held_reach_m = 0.3);
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "planning/motion/path_contact.h"
 #include "worldmodel/overlap.h"
 #include "worldmodel/pose.h"
 #include "worldmodel/robot/pr2_arm.h"
@@ -605,17 +606,11 @@ std::vector<std::string> PickPlacePlanner::CollidingMovables(const ArmMotion& mo
       if (o) s.held = Held(*o, *motion.grasp);
     }
     const double reach = HeldReachM(s);
-    for (std::size_t i = 0; i < segment.path.size(); ++i) {
-      const int n = i == 0 ? 1
-                           : DenseSteps(segment.path[i - 1], segment.path[i],
-                                        params_.move.check_resolution_m, reach);
-      for (int k = 1; k <= n; ++k) {
-        s.q = i == 0
-                  ? segment.path[0]
-                  : Interpolate(segment.path[i - 1], segment.path[i], static_cast<double>(k) / n);
-        note(checker_.Contacts(s, q));
-      }
-    }
+    WalkPath(segment.path, {params_.move.check_resolution_m, reach, true}, [&](const PathStep& at) {
+      s.q = at.q;
+      note(checker_.Contacts(s, q));
+      return true;
+    });
   }
   return found;
 }

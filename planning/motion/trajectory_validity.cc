@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "planning/motion/arm_planner.h"
+#include "planning/motion/path_contact.h"
 #include "worldmodel/overlap.h"
 #include "worldmodel/shape.h"
 
@@ -104,15 +105,10 @@ const SweptOverlaps& TrajectoryValidity::Overlaps(const RobotState& like, const 
       if (hit) AddOnce(out.regions, r.name);
     }
   };
-  for (std::size_t i = 0; i < path.size(); ++i) {
-    if (i == 0) {
-      sample(path[0]);
-      continue;
-    }
-    const int n = DenseSteps(path[i - 1], path[i], resolution_m_, reach);
-    for (int k = 1; k <= n; ++k)
-      sample(Interpolate(path[i - 1], path[i], static_cast<double>(k) / n));
-  }
+  WalkPath(path, {resolution_m_, reach, true}, [&](const PathStep& at) {
+    sample(at.q);
+    return true;
+  });
   return cache_.emplace(key.h, std::move(out)).first->second;
 }
 

@@ -5,5 +5,6 @@ pickplace_test(motion_test
     collision_checker_test.cc
     distance_grid_test.cc
     ik_test.cc
+    path_contact_test.cc
     pick_place_test.cc
   LIBS pickplace::motion fcl octomap octomath)
