@@ -396,6 +396,48 @@ ArmMotion PickPlacePlanner::PlanPlace(const RobotState& current,
   return last;
 }
 
+PickPlacePlanner::Release PickPlacePlanner::ReleaseSolutions(const RobotState& current,
+                                                             const Eigen::Isometry3d& X_target,
+                                                             const Eigen::Isometry3d& X_tool_object,
+                                                             const std::string& support_id,
+                                                             const CollisionQuery& place_q) const {
+  // Released from `lift` above where it comes to rest, when only the fingers touch the
+  // support there.
+  double lift = 0.0;
+  Eigen::Isometry3d X_base_tool = X_target * X_tool_object.inverse();
+  auto solutions = FreeSolutions(current, X_base_tool, place_q);
+  bool unreachable = false;
+  std::string touches;
+  while (solutions.empty()) {
+    const auto reachable = ik_.Solve(current.torso_m, X_base_tool);
+    if (reachable.empty()) {
+      unreachable = lift == 0.0;
+      break;
+    }
+    RobotState at = current;
+    at.q = reachable.front();
+    const std::vector<CollisionContact> contacts = checker_.Contacts(at, place_q);
+    if (lift == 0.0) touches = DescribeContacts(contacts);
+    const bool fingers_on_support =
+        !contacts.empty() &&
+        std::all_of(contacts.begin(), contacts.end(), [&](const CollisionContact& c) {
+          return c.part == CollisionContact::Part::kArm && !c.self &&
+                 c.hit.layer == worldmodel::CollisionLayer::kKnownObjects &&
+                 c.hit.object_id == support_id;
+        });
+    if (!fingers_on_support || params_.release_step_m <= 0 ||
+        lift + params_.release_step_m > params_.max_release_height_m + 1e-9) {
+      break;
+    }
+    lift += params_.release_step_m;
+    Eigen::Isometry3d X_release = X_target;
+    X_release.translation().z() += lift;
+    X_base_tool = X_release * X_tool_object.inverse();
+    solutions = FreeSolutions(current, X_base_tool, place_q);
+  }
+  return {std::move(solutions), lift, unreachable, std::move(touches)};
+}
+
 ArmMotion PickPlacePlanner::PlanPlaceTier(const RobotState& current,
                                           const std::vector<Eigen::Isometry3d>& targets,
                                           const std::string& support_id,
@@ -432,40 +474,8 @@ ArmMotion PickPlacePlanner::PlanPlaceTier(const RobotState& current,
       m.reason = "the deadline passed while trying placements";
       return m;
     }
-    // Released from `lift` above where it comes to rest, when only the fingers touch the
-    // support there.
-    double lift = 0.0;
-    Eigen::Isometry3d X_base_tool = X_target * X_tool_object.inverse();
-    auto solutions = FreeSolutions(current, X_base_tool, place_q);
-    bool unreachable = false;
-    std::string touches;
-    while (solutions.empty()) {
-      const auto reachable = ik_.Solve(current.torso_m, X_base_tool);
-      if (reachable.empty()) {
-        unreachable = lift == 0.0;
-        break;
-      }
-      RobotState at = current;
-      at.q = reachable.front();
-      const std::vector<CollisionContact> contacts = checker_.Contacts(at, place_q);
-      if (lift == 0.0) touches = DescribeContacts(contacts);
-      const bool fingers_on_support =
-          !contacts.empty() &&
-          std::all_of(contacts.begin(), contacts.end(), [&](const CollisionContact& c) {
-            return c.part == CollisionContact::Part::kArm && !c.self &&
-                   c.hit.layer == worldmodel::CollisionLayer::kKnownObjects &&
-                   c.hit.object_id == support_id;
-          });
-      if (!fingers_on_support || params_.release_step_m <= 0 ||
-          lift + params_.release_step_m > params_.max_release_height_m + 1e-9) {
-        break;
-      }
-      lift += params_.release_step_m;
-      Eigen::Isometry3d X_release = X_target;
-      X_release.translation().z() += lift;
-      X_base_tool = X_release * X_tool_object.inverse();
-      solutions = FreeSolutions(current, X_base_tool, place_q);
-    }
+    auto [solutions, lift, unreachable, touches] =
+        ReleaseSolutions(current, X_target, X_tool_object, support_id, place_q);
     if (solutions.empty()) {
       if (unreachable) {
         m.log.push_back("placement " + std::to_string(tried) + ": no IK");

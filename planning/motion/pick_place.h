@@ -187,6 +187,18 @@ class PickPlacePlanner {
   ArmMotion PlanPickImpl(const RobotState& current, const std::string& object_id,
                          const std::set<std::string>& protect, const Deadline& deadline,
                          const std::vector<Grasp>* grasps) const;
+  /// Collision-free configurations that set the held object down at X_target (an object pose in
+  /// base_link): at the target itself or, when only the fingers touch the support there, released
+  /// up to max_release_height_m above it in steps of release_step_m.
+  struct Release {
+    std::vector<worldmodel::ArmJoints> solutions;  ///< empty: none found
+    double lift = 0.0;         ///< how far above X_target the object is let go, metres
+    bool unreachable = false;  ///< no IK at X_target itself
+    std::string touches;       ///< what the first reachable configuration at X_target touches
+  };
+  Release ReleaseSolutions(const RobotState& current, const Eigen::Isometry3d& X_target,
+                           const Eigen::Isometry3d& X_tool_object, const std::string& support_id,
+                           const CollisionQuery& place_q) const;
   ArmMotion PlanPlaceTier(const RobotState& current, const std::vector<Eigen::Isometry3d>& targets,
                           const std::string& support_id, const std::set<std::string>& ignore,
                           const Deadline& deadline) const;
