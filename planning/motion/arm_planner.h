@@ -13,9 +13,9 @@ struct MoveParams {
   /// An OMPL geometric planner by name (see MovePlannerNames()); RRT-Connect by default.
   std::string planner = "RRTConnect";
   /// The planner's range (maximum extension), radians in joint space; 0 keeps OMPL's default
-  /// (a fifth of the space's extent, ~2.6 rad here). 0.4 rad: the long extensions failed their
-  /// dense motion checks into the cabinet (`motion_bench --queries 60`, place at loc_back median
-  /// 55 -> 27 ms, p95 216 -> 69 ms; soup first's motion CPU 0.7 -> 0.2 s).
+  /// (a fifth of the space's extent, ~2.6 rad here). 0.4 rad: long extensions into the cabinet
+  /// mostly fail their dense motion checks, so shorter ones find a place under the shelf in
+  /// about half the time (bench/motion_bench.cc measures it).
   double range_rad = 0.4;
   /// Motion checks: consecutive checked states are close enough that no point of the arm, gripper
   /// or held object moves more than this (from per-joint lever arms, MaxPointDisplacementM). With

@@ -24,8 +24,8 @@ struct PickPlaceParams {
   /// The lift after a grasp, in base_link: along this (straight up) when no fixed solid lies
   /// over the object within the lift's desired length, so that an object slipping out of the
   /// gripper on the way falls back where it stood (lifted back and up, one picked near the
-  /// table's front edge fell to the floor); under a shelf, or when this way is too short, along
-  /// RetreatDirection(), which takes it out from under. The retreat after a place goes along
+  /// table's front edge would fall to the floor); under a shelf, or when this way is too short,
+  /// along RetreatDirection(), which takes it out from under. The retreat after a place goes along
   /// RetreatDirection().
   Eigen::Vector3d lift_direction = Eigen::Vector3d::UnitZ();
   GraspParams grasps;
@@ -36,7 +36,8 @@ struct PickPlaceParams {
   int max_ik_solutions = 3;
   /// A pick none of whose grasps works with those tries each grasp again with this many more
   /// (farther) solutions: at the edge of reach the nearest ones' approaches can all switch IK
-  /// branch (trial run 137 of seed 1: the box's re-pick after it was put back).
+  /// branch. Tried after the nearest, not with them, so that the grasps of ordinary picks do not
+  /// change. Pinned by ParkingTest.APickTriesFartherIkSolutionsWhenTheNearestFail.
   int extra_ik_solutions = 3;
   int max_placements = 12;  ///< placement candidates sampled in a region
   /// Grasping and setting down, the fingers ignore stereo and laser cells this close above the
