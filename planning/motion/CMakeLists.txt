@@ -4,10 +4,13 @@ find_package(ompl REQUIRED)
 add_library(pickplace_motion
   arm_planner.cc
   collision_checker.cc
+  collision_robot_model.cc
+  collision_world_layers.cc
   distance_grid.cc
   grasps.cc
   ik.cc
   motion_types.cc
+  path_contact.cc
   pick_place.cc
   straight_line.cc
   trajectory_validity.cc

@@ -24,8 +24,8 @@ struct PickPlaceParams {
   /// The lift after a grasp, in base_link: along this (straight up) when no fixed solid lies
   /// over the object within the lift's desired length, so that an object slipping out of the
   /// gripper on the way falls back where it stood (lifted back and up, one picked near the
-  /// table's front edge fell to the floor); under a shelf, or when this way is too short, along
-  /// RetreatDirection(), which takes it out from under. The retreat after a place goes along
+  /// table's front edge would fall to the floor); under a shelf, or when this way is too short,
+  /// along RetreatDirection(), which takes it out from under. The retreat after a place goes along
   /// RetreatDirection().
   Eigen::Vector3d lift_direction = Eigen::Vector3d::UnitZ();
   GraspParams grasps;
@@ -36,7 +36,8 @@ struct PickPlaceParams {
   int max_ik_solutions = 3;
   /// A pick none of whose grasps works with those tries each grasp again with this many more
   /// (farther) solutions: at the edge of reach the nearest ones' approaches can all switch IK
-  /// branch (trial run 137 of seed 1: the box's re-pick after it was put back).
+  /// branch. Tried after the nearest, not with them, so that the grasps of ordinary picks do not
+  /// change. Pinned by ParkingTest.APickTriesFartherIkSolutionsWhenTheNearestFail.
   int extra_ik_solutions = 3;
   int max_placements = 12;  ///< placement candidates sampled in a region
   /// Grasping and setting down, the fingers ignore stereo and laser cells this close above the
@@ -187,6 +188,18 @@ class PickPlacePlanner {
   ArmMotion PlanPickImpl(const RobotState& current, const std::string& object_id,
                          const std::set<std::string>& protect, const Deadline& deadline,
                          const std::vector<Grasp>* grasps) const;
+  /// Collision-free configurations that set the held object down at X_target (an object pose in
+  /// base_link): at the target itself or, when only the fingers touch the support there, released
+  /// up to max_release_height_m above it in steps of release_step_m.
+  struct Release {
+    std::vector<worldmodel::ArmJoints> solutions;  ///< empty: none found
+    double lift = 0.0;         ///< how far above X_target the object is let go, metres
+    bool unreachable = false;  ///< no IK at X_target itself
+    std::string touches;       ///< what the first reachable configuration at X_target touches
+  };
+  Release ReleaseSolutions(const RobotState& current, const Eigen::Isometry3d& X_target,
+                           const Eigen::Isometry3d& X_tool_object, const std::string& support_id,
+                           const CollisionQuery& place_q) const;
   ArmMotion PlanPlaceTier(const RobotState& current, const std::vector<Eigen::Isometry3d>& targets,
                           const std::string& support_id, const std::set<std::string>& ignore,
                           const Deadline& deadline) const;
