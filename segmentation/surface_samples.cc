@@ -87,27 +87,13 @@ class Integral {
   std::vector<Eigen::Vector4d> data_;
 };
 
-void SampleOrganized(const PointCloud& cloud, const SamplingParams& params, SurfaceSamples& s) {
+// Each block becomes the mean of its points near the nearest one, so that a block straddling a
+// depth edge takes the front surface instead of a point floating in between. Squared ranges
+// keep it to one square root per block. Fills the per-sample vectors of `s` (sized already) and
+// sample_of_point.
+void AverageBlocks(const PointCloud& cloud, const SamplingParams& params, SurfaceSamples& s) {
   const int s_ = params.grid_stride;
-  const int W = (static_cast<int>(cloud.width) + s_ - 1) / s_;
-  const int H = (static_cast<int>(cloud.height) + s_ - 1) / s_;
-  const std::size_t n = static_cast<std::size_t>(W) * H;
-  s.organized = true;
-  s.grid_width = W;
-  s.grid_height = H;
-  s.stride = s_;
-  s.spacing_per_m = MeasurePitch(cloud) * s_;
-  s.valid.assign(n, 0);
-  s.position.assign(n, Eigen::Vector3f::Constant(kNan));
-  s.normal.assign(n, Eigen::Vector3f::Constant(kNan));
-  s.colour.assign(n, Rgb{});
-  s.range.assign(n, kNan);
-  s.point_count.assign(n, 0);
-  s.sample_of_point.assign(cloud.size(), -1);
-
-  // Each block becomes the mean of its points near the nearest one, so that a block straddling a
-  // depth edge takes the front surface instead of a point floating in between. Squared ranges
-  // keep it to one square root per block.
+  const int W = s.grid_width, H = s.grid_height;
   const bool colours = cloud.has_colours();
   const int cw = static_cast<int>(cloud.width), ch = static_cast<int>(cloud.height);
   // One pass over each block's points: their squared ranges are kept for the mean.
@@ -165,8 +151,13 @@ void SampleOrganized(const PointCloud& cloud, const SamplingParams& params, Surf
       }
     }
   }
+}
 
-  // Neighbour graph and depth-discontinuity map.
+// The neighbour graph (s.edges) of grid 4-neighbours closer than the jump tolerance; returns the
+// depth-discontinuity map: 1 for the samples on either side of a missing edge.
+std::vector<std::uint8_t> ConnectNeighbours(const SamplingParams& params, SurfaceSamples& s) {
+  const int W = s.grid_width, H = s.grid_height;
+  const std::size_t n = s.size();
   s.edges.reserve(2 * n);
   std::vector<std::uint8_t> edge_sample(n, 0);
   std::vector<float> jump2(n, 0.0f);
@@ -202,8 +193,15 @@ void SampleOrganized(const PointCloud& cloud, const SamplingParams& params, Surf
       }
     }
   }
+  return edge_sample;
+}
 
-  // Chessboard distance to the nearest discontinuity (two-pass chamfer).
+// Chessboard distance of every sample to the nearest discontinuity or invalid sample (two-pass
+// chamfer), in samples.
+std::vector<int> DistanceToDiscontinuity(const SurfaceSamples& s,
+                                         const std::vector<std::uint8_t>& edge_sample) {
+  const int W = s.grid_width, H = s.grid_height;
+  const std::size_t n = s.size();
   const int kFar = 1 << 20;
   std::vector<int> dist(n);
   for (std::size_t k = 0; k < n; ++k) dist[k] = (edge_sample[k] || !s.valid[k]) ? 0 : kFar;
@@ -233,7 +231,14 @@ void SampleOrganized(const PointCloud& cloud, const SamplingParams& params, Surf
       }
     }
   }
+  return dist;
+}
 
+// Normals of the samples away from discontinuities (dist > 0), from integral images over a box
+// that shrinks to stay clear of them.
+void GradientNormals(const SamplingParams& params, const std::vector<int>& dist,
+                     SurfaceSamples& s) {
+  const int W = s.grid_width, H = s.grid_height;
   // Integral images of the samples away from discontinuities.
   Integral sums(W, H);
   for (int r = 0; r < H; ++r) {
@@ -290,7 +295,11 @@ void SampleOrganized(const PointCloud& cloud, const SamplingParams& params, Surf
       s.normal[k] = nf;
     }
   }
-  // Samples on a discontinuity take the normal of the nearest connected neighbour that has one.
+}
+
+// Samples on a discontinuity take the normal of the nearest connected neighbour that has one.
+void FillDiscontinuityNormals(const SamplingParams& params, SurfaceSamples& s) {
+  const int W = s.grid_width, H = s.grid_height;
   std::vector<Eigen::Vector3f> filled = s.normal;
   for (int r = 0; r < H; ++r) {
     for (int c = 0; c < W; ++c) {
@@ -314,6 +323,31 @@ void SampleOrganized(const PointCloud& cloud, const SamplingParams& params, Surf
     }
   }
   s.normal.swap(filled);
+}
+
+void SampleOrganized(const PointCloud& cloud, const SamplingParams& params, SurfaceSamples& s) {
+  const int s_ = params.grid_stride;
+  const int W = (static_cast<int>(cloud.width) + s_ - 1) / s_;
+  const int H = (static_cast<int>(cloud.height) + s_ - 1) / s_;
+  const std::size_t n = static_cast<std::size_t>(W) * H;
+  s.organized = true;
+  s.grid_width = W;
+  s.grid_height = H;
+  s.stride = s_;
+  s.spacing_per_m = MeasurePitch(cloud) * s_;
+  s.valid.assign(n, 0);
+  s.position.assign(n, Eigen::Vector3f::Constant(kNan));
+  s.normal.assign(n, Eigen::Vector3f::Constant(kNan));
+  s.colour.assign(n, Rgb{});
+  s.range.assign(n, kNan);
+  s.point_count.assign(n, 0);
+  s.sample_of_point.assign(cloud.size(), -1);
+
+  AverageBlocks(cloud, params, s);
+  const std::vector<std::uint8_t> edge_sample = ConnectNeighbours(params, s);
+  const std::vector<int> dist = DistanceToDiscontinuity(s, edge_sample);
+  GradientNormals(params, dist, s);
+  FillDiscontinuityNormals(params, s);
 }
 
 void SampleUnorganized(const PointCloud& cloud, const SamplingParams& params, SurfaceSamples& s) {
