@@ -51,6 +51,204 @@ void Orient(Plane& plane, const std::optional<Eigen::Vector3d>& up) {
   }
 }
 
+// The samples with a normal that may lie on the table (with `up`: facing up closely enough);
+// valid_count gets the number of valid samples.
+std::vector<std::uint32_t> PlaneCandidates(const SurfaceSamples& s,
+                                           const std::optional<Eigen::Vector3d>& up,
+                                           double cos_prefilter, std::size_t& valid_count) {
+  valid_count = 0;
+  std::vector<std::uint32_t> candidates;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (!s.valid[i]) continue;
+    ++valid_count;
+    if (!s.normal[i].allFinite()) continue;
+    if (up && s.normal[i].cast<double>().dot(*up) < cos_prefilter) continue;
+    candidates.push_back(static_cast<std::uint32_t>(i));
+  }
+  return candidates;
+}
+
+// A sample lies on a plane when it is near it and its normal agrees (float: RANSAC scores every
+// hypothesis on the whole subsample).
+bool Inlier(const Eigen::Vector3f& position, const Eigen::Vector3f& normal, float tol,
+            const Eigen::Vector4f& plane, float cos_limit) {
+  if (std::abs(plane.head<3>().dot(position) + plane.w()) > tol) return false;
+  return std::abs(normal.dot(plane.head<3>())) >= cos_limit;
+}
+
+// The per-sample distance tolerances of the candidates (0 elsewhere).
+struct InlierTest {
+  const SurfaceSamples& s;
+  std::vector<float> tolerance;
+
+  bool operator()(std::uint32_t i, const Eigen::Vector4f& plane, float cos_limit) const {
+    return Inlier(s.position[i], s.normal[i], tolerance[i], plane, cos_limit);
+  }
+};
+
+Eigen::Vector4f AsFloat(const Plane& p) {
+  return Eigen::Vector4f(static_cast<float>(p.normal.x()), static_cast<float>(p.normal.y()),
+                         static_cast<float>(p.normal.z()), static_cast<float>(p.offset));
+}
+
+// Adaptive termination (Hartley & Zisserman, Multiple View Geometry, 4.7.1): stop once a
+// better plane is unlikely to exist, with 99.99 % confidence.
+double IterationsNeeded(double inlier_ratio) {
+  const double w3 = std::pow(std::clamp(inlier_ratio, 1e-3, 0.999), 3.0);
+  return std::log(1e-4) / std::log(1.0 - w3);
+}
+
+// RANSAC on a random subsample of the candidates: the plane through three samples that most
+// subsample samples lie on; nullopt when no hypothesis qualifies.
+std::optional<Plane> RansacPlane(const SurfaceSamples& s,
+                                 const std::vector<std::uint32_t>& candidates,
+                                 const InlierTest& is_inlier, const TableFinderParams& params,
+                                 const std::optional<Eigen::Vector3d>& up, double cos_tilt,
+                                 float cos_normal_f) {
+  // Deterministic random numbers: mt19937's sequence is fixed by the standard (the library's
+  // distributions are not, so we reduce by modulo; the bias is negligible here).
+  std::mt19937 rng(params.seed);
+  const auto pick = [&](std::size_t n) { return static_cast<std::size_t>(rng() % n); };
+  std::vector<std::uint32_t> subsample;
+  const std::size_t m = std::min<std::size_t>(params.ransac_subsample, candidates.size());
+  if (m == candidates.size()) {
+    subsample = candidates;
+  } else {
+    subsample.reserve(m);
+    for (std::size_t i = 0; i < m; ++i) subsample.push_back(candidates[pick(candidates.size())]);
+  }
+  // The subsample's data side by side: every hypothesis is scored on all of it.
+  std::vector<Eigen::Vector3f> sub_position, sub_normal;
+  std::vector<float> sub_tolerance;
+  sub_position.reserve(subsample.size());
+  sub_normal.reserve(subsample.size());
+  sub_tolerance.reserve(subsample.size());
+  for (std::uint32_t i : subsample) {
+    sub_position.push_back(s.position[i]);
+    sub_normal.push_back(s.normal[i]);
+    sub_tolerance.push_back(is_inlier.tolerance[i]);
+  }
+
+  std::optional<Plane> best;
+  std::size_t best_score = 0;
+  for (int it = 0; it < params.ransac_iterations; ++it) {
+    const std::uint32_t a = subsample[pick(subsample.size())];
+    const std::uint32_t b = subsample[pick(subsample.size())];
+    const std::uint32_t c = subsample[pick(subsample.size())];
+    const Eigen::Vector3d pa = s.position[a].cast<double>();
+    const Eigen::Vector3d n =
+        (s.position[b].cast<double>() - pa).cross(s.position[c].cast<double>() - pa);
+    if (n.norm() < 1e-8) continue;
+    Plane plane;
+    plane.normal = n.normalized();
+    plane.offset = -plane.normal.dot(pa);
+    Orient(plane, up);
+    if (up && plane.normal.dot(*up) < cos_tilt) continue;
+    const Eigen::Vector4f pf = AsFloat(plane);
+    if (!is_inlier(a, pf, cos_normal_f) || !is_inlier(b, pf, cos_normal_f) ||
+        !is_inlier(c, pf, cos_normal_f)) {
+      continue;
+    }
+    std::size_t score = 0;
+    for (std::size_t j = 0; j < sub_position.size(); ++j) {
+      score += Inlier(sub_position[j], sub_normal[j], sub_tolerance[j], pf, cos_normal_f) ? 1 : 0;
+    }
+    if (score > best_score) {
+      best_score = score;
+      best = plane;
+    }
+    if (it + 1 >= kMinIterations &&
+        it + 1 >= IterationsNeeded(static_cast<double>(best_score) / subsample.size())) {
+      break;
+    }
+  }
+  return best;
+}
+
+// Least-squares refits of `plane` on all inliers among the candidates; returns the inliers of
+// the final plane.
+std::vector<std::uint32_t> RefinePlane(const SurfaceSamples& s,
+                                       const std::vector<std::uint32_t>& candidates,
+                                       const InlierTest& is_inlier, const TableFinderParams& params,
+                                       const std::optional<Eigen::Vector3d>& up, double cos_tilt,
+                                       float cos_normal_f, Plane& plane) {
+  std::vector<std::uint32_t> inliers;
+  for (int it = 0; it <= params.refinement_iterations; ++it) {
+    inliers.clear();
+    const Eigen::Vector4f pf = AsFloat(plane);
+    for (std::uint32_t i : candidates) {
+      if (is_inlier(i, pf, cos_normal_f)) inliers.push_back(i);
+    }
+    if (it == params.refinement_iterations) break;
+    const std::optional<Plane> refit = FitPlane(s, inliers);
+    if (!refit) break;
+    Plane next = *refit;
+    Orient(next, up ? up : std::optional<Eigen::Vector3d>(plane.normal));
+    if (up && next.normal.dot(*up) < cos_tilt) break;
+    plane = next;
+  }
+  if (!up) Orient(plane, std::nullopt);
+  return inliers;
+}
+
+// The table: the large connected pieces of inliers, into table.is_table and table_samples.
+// False when they are too few.
+bool SelectTablePieces(const SurfaceSamples& s, const std::vector<std::uint32_t>& inliers,
+                       const TableFinderParams& params, std::size_t valid_count,
+                       TableSamples& table) {
+  std::vector<std::uint8_t> inlier_mask(s.size(), 0);
+  for (std::uint32_t i : inliers) inlier_mask[i] = 1;
+  UnionFind pieces(s.size());
+  for (const auto& e : s.edges) {
+    if (inlier_mask[e[0]] && inlier_mask[e[1]]) pieces.Unite(e[0], e[1]);
+  }
+  std::vector<std::uint32_t> piece_size(s.size(), 0);
+  std::uint32_t largest = 0;
+  for (std::uint32_t i : inliers) largest = std::max(largest, ++piece_size[pieces.Find(i)]);
+  table.is_table.assign(s.size(), 0);
+  for (std::uint32_t i : inliers) {
+    if (piece_size[pieces.Find(i)] >= params.min_piece_fraction * largest) {
+      table.is_table[i] = 1;
+      ++table.table_samples;
+    }
+  }
+  return !(table.table_samples < static_cast<std::size_t>(params.min_samples) ||
+           table.table_samples < params.min_sample_fraction * valid_count);
+}
+
+// The table's plane, in-plane axes, centroid and hull; false when the hull is too small.
+bool MeasureExtent(const SurfaceSamples& s, const Plane& plane, const TableFinderParams& params,
+                   TableSamples& table) {
+  table.plane_sensor = plane;
+  // In-plane axes: the sensor's x axis projected on the plane (any other axis if parallel).
+  Eigen::Vector3d u = Eigen::Vector3d::UnitX() - plane.normal.x() * plane.normal;
+  if (u.norm() < 1e-3) u = Eigen::Vector3d::UnitY() - plane.normal.y() * plane.normal;
+  table.axis_u = u.normalized();
+  table.axis_v = plane.normal.cross(table.axis_u);
+  std::vector<Eigen::Vector2d> uv;
+  uv.reserve(table.table_samples);
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  // The hull of a region is the hull of its boundary: on a grid, only samples with a neighbour
+  // outside the table need projecting.
+  const auto on_boundary = [&](std::size_t i) {
+    if (!s.organized) return true;
+    const int W = s.grid_width, H = s.grid_height;
+    const int r = static_cast<int>(i) / W, c = static_cast<int>(i) % W;
+    return r == 0 || c == 0 || r == H - 1 || c == W - 1 || !table.is_table[i - 1] ||
+           !table.is_table[i + 1] || !table.is_table[i - W] || !table.is_table[i + W];
+  };
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (!table.is_table[i]) continue;
+    const Eigen::Vector3d p = s.position[i].cast<double>();
+    if (on_boundary(i)) uv.push_back(table.Project(p));
+    centroid += p;
+  }
+  centroid /= static_cast<double>(table.table_samples);
+  table.centroid_sensor = centroid - plane.SignedDistance(centroid) * plane.normal;
+  table.hull_uv = ConvexHull2d(std::move(uv));
+  return !(table.hull_uv.size() < 3 || PolygonArea(table.hull_uv) < params.min_area_m2);
+}
+
 }  // namespace
 
 Plane Plane::TransformedBy(const Eigen::Isometry3d& X_G_F) const {
@@ -114,172 +312,27 @@ std::optional<TableSamples> FindTableInSamples(const SurfaceSamples& s,
       std::cos(std::min(M_PI / 2, params.max_tilt_rad + params.max_normal_angle_rad));
 
   std::size_t valid_count = 0;
-  std::vector<std::uint32_t> candidates;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (!s.valid[i]) continue;
-    ++valid_count;
-    if (!s.normal[i].allFinite()) continue;
-    if (up && s.normal[i].cast<double>().dot(*up) < cos_prefilter) continue;
-    candidates.push_back(static_cast<std::uint32_t>(i));
-  }
+  const std::vector<std::uint32_t> candidates = PlaneCandidates(s, up, cos_prefilter, valid_count);
   if (candidates.size() < static_cast<std::size_t>(std::max(params.min_samples, 3))) {
     return std::nullopt;
   }
 
-  // Deterministic random numbers: mt19937's sequence is fixed by the standard (the library's
-  // distributions are not, so we reduce by modulo; the bias is negligible here).
-  std::mt19937 rng(params.seed);
-  const auto pick = [&](std::size_t n) { return static_cast<std::size_t>(rng() % n); };
-  std::vector<std::uint32_t> subsample;
-  const std::size_t m = std::min<std::size_t>(params.ransac_subsample, candidates.size());
-  if (m == candidates.size()) {
-    subsample = candidates;
-  } else {
-    subsample.reserve(m);
-    for (std::size_t i = 0; i < m; ++i) subsample.push_back(candidates[pick(candidates.size())]);
-  }
-  std::vector<float> tolerance(s.size(), 0.0f);
+  InlierTest is_inlier{s, std::vector<float>(s.size(), 0.0f)};
   for (std::uint32_t i : candidates) {
-    tolerance[i] = static_cast<float>(params.InlierDistance(s.range[i], noise));
+    is_inlier.tolerance[i] = static_cast<float>(params.InlierDistance(s.range[i], noise));
   }
-  const auto inlier = [](const Eigen::Vector3f& position, const Eigen::Vector3f& normal, float tol,
-                         const Eigen::Vector4f& plane, float cos_limit) {
-    if (std::abs(plane.head<3>().dot(position) + plane.w()) > tol) return false;
-    return std::abs(normal.dot(plane.head<3>())) >= cos_limit;
-  };
-  const auto is_inlier = [&](std::uint32_t i, const Eigen::Vector4f& plane, float cos_limit) {
-    return inlier(s.position[i], s.normal[i], tolerance[i], plane, cos_limit);
-  };
-  // The subsample's data side by side: every hypothesis is scored on all of it.
-  std::vector<Eigen::Vector3f> sub_position, sub_normal;
-  std::vector<float> sub_tolerance;
-  sub_position.reserve(subsample.size());
-  sub_normal.reserve(subsample.size());
-  sub_tolerance.reserve(subsample.size());
-  for (std::uint32_t i : subsample) {
-    sub_position.push_back(s.position[i]);
-    sub_normal.push_back(s.normal[i]);
-    sub_tolerance.push_back(tolerance[i]);
-  }
-  const auto as_float = [](const Plane& p) {
-    return Eigen::Vector4f(static_cast<float>(p.normal.x()), static_cast<float>(p.normal.y()),
-                           static_cast<float>(p.normal.z()), static_cast<float>(p.offset));
-  };
   const float cos_normal_f = static_cast<float>(cos_normal);
-  // Adaptive termination (Hartley & Zisserman, Multiple View Geometry, 4.7.1): stop once a
-  // better plane is unlikely to exist, with 99.99 % confidence.
-  const auto iterations_needed = [](double inlier_ratio) {
-    const double w3 = std::pow(std::clamp(inlier_ratio, 1e-3, 0.999), 3.0);
-    return std::log(1e-4) / std::log(1.0 - w3);
-  };
-
-  std::optional<Plane> best;
-  std::size_t best_score = 0;
-  for (int it = 0; it < params.ransac_iterations; ++it) {
-    const std::uint32_t a = subsample[pick(subsample.size())];
-    const std::uint32_t b = subsample[pick(subsample.size())];
-    const std::uint32_t c = subsample[pick(subsample.size())];
-    const Eigen::Vector3d pa = s.position[a].cast<double>();
-    const Eigen::Vector3d n =
-        (s.position[b].cast<double>() - pa).cross(s.position[c].cast<double>() - pa);
-    if (n.norm() < 1e-8) continue;
-    Plane plane;
-    plane.normal = n.normalized();
-    plane.offset = -plane.normal.dot(pa);
-    Orient(plane, up);
-    if (up && plane.normal.dot(*up) < cos_tilt) continue;
-    const Eigen::Vector4f pf = as_float(plane);
-    if (!is_inlier(a, pf, cos_normal_f) || !is_inlier(b, pf, cos_normal_f) ||
-        !is_inlier(c, pf, cos_normal_f)) {
-      continue;
-    }
-    std::size_t score = 0;
-    for (std::size_t j = 0; j < sub_position.size(); ++j) {
-      score += inlier(sub_position[j], sub_normal[j], sub_tolerance[j], pf, cos_normal_f) ? 1 : 0;
-    }
-    if (score > best_score) {
-      best_score = score;
-      best = plane;
-    }
-    if (it + 1 >= kMinIterations &&
-        it + 1 >= iterations_needed(static_cast<double>(best_score) / subsample.size())) {
-      break;
-    }
-  }
+  const std::optional<Plane> best =
+      RansacPlane(s, candidates, is_inlier, params, up, cos_tilt, cos_normal_f);
   if (!best) return std::nullopt;
 
-  // Least-squares refits on all inliers.
   Plane plane = *best;
-  std::vector<std::uint32_t> inliers;
-  for (int it = 0; it <= params.refinement_iterations; ++it) {
-    inliers.clear();
-    const Eigen::Vector4f pf = as_float(plane);
-    for (std::uint32_t i : candidates) {
-      if (is_inlier(i, pf, cos_normal_f)) inliers.push_back(i);
-    }
-    if (it == params.refinement_iterations) break;
-    const std::optional<Plane> refit = FitPlane(s, inliers);
-    if (!refit) break;
-    Plane next = *refit;
-    Orient(next, up ? up : std::optional<Eigen::Vector3d>(plane.normal));
-    if (up && next.normal.dot(*up) < cos_tilt) break;
-    plane = next;
-  }
-  if (!up) Orient(plane, std::nullopt);
+  const std::vector<std::uint32_t> inliers =
+      RefinePlane(s, candidates, is_inlier, params, up, cos_tilt, cos_normal_f, plane);
 
-  // The table: the large connected pieces of inliers.
-  std::vector<std::uint8_t> inlier_mask(s.size(), 0);
-  for (std::uint32_t i : inliers) inlier_mask[i] = 1;
-  UnionFind pieces(s.size());
-  for (const auto& e : s.edges) {
-    if (inlier_mask[e[0]] && inlier_mask[e[1]]) pieces.Unite(e[0], e[1]);
-  }
-  std::vector<std::uint32_t> piece_size(s.size(), 0);
-  std::uint32_t largest = 0;
-  for (std::uint32_t i : inliers) largest = std::max(largest, ++piece_size[pieces.Find(i)]);
   TableSamples table;
-  table.is_table.assign(s.size(), 0);
-  for (std::uint32_t i : inliers) {
-    if (piece_size[pieces.Find(i)] >= params.min_piece_fraction * largest) {
-      table.is_table[i] = 1;
-      ++table.table_samples;
-    }
-  }
-  if (table.table_samples < static_cast<std::size_t>(params.min_samples) ||
-      table.table_samples < params.min_sample_fraction * valid_count) {
-    return std::nullopt;
-  }
-
-  table.plane_sensor = plane;
-  // In-plane axes: the sensor's x axis projected on the plane (any other axis if parallel).
-  Eigen::Vector3d u = Eigen::Vector3d::UnitX() - plane.normal.x() * plane.normal;
-  if (u.norm() < 1e-3) u = Eigen::Vector3d::UnitY() - plane.normal.y() * plane.normal;
-  table.axis_u = u.normalized();
-  table.axis_v = plane.normal.cross(table.axis_u);
-  std::vector<Eigen::Vector2d> uv;
-  uv.reserve(table.table_samples);
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  // The hull of a region is the hull of its boundary: on a grid, only samples with a neighbour
-  // outside the table need projecting.
-  const auto on_boundary = [&](std::size_t i) {
-    if (!s.organized) return true;
-    const int W = s.grid_width, H = s.grid_height;
-    const int r = static_cast<int>(i) / W, c = static_cast<int>(i) % W;
-    return r == 0 || c == 0 || r == H - 1 || c == W - 1 || !table.is_table[i - 1] ||
-           !table.is_table[i + 1] || !table.is_table[i - W] || !table.is_table[i + W];
-  };
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (!table.is_table[i]) continue;
-    const Eigen::Vector3d p = s.position[i].cast<double>();
-    if (on_boundary(i)) uv.push_back(table.Project(p));
-    centroid += p;
-  }
-  centroid /= static_cast<double>(table.table_samples);
-  table.centroid_sensor = centroid - plane.SignedDistance(centroid) * plane.normal;
-  table.hull_uv = ConvexHull2d(std::move(uv));
-  if (table.hull_uv.size() < 3 || PolygonArea(table.hull_uv) < params.min_area_m2) {
-    return std::nullopt;
-  }
+  if (!SelectTablePieces(s, inliers, params, valid_count, table)) return std::nullopt;
+  if (!MeasureExtent(s, plane, params, table)) return std::nullopt;
   return table;
 }
 
