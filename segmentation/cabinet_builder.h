@@ -19,6 +19,8 @@ struct CabinetSpecParams {
   double wall_thickness_m = 0.03;
   /// Top surface of each shelf above the table.
   std::vector<double> shelf_heights_m = {0.27};
+  /// A back wall: the top and shelves end at its inner face
+  /// (CabinetBuilderTest.ACabinetWithABackHasABackPartAndShallowerShelves).
   bool has_back = false;
   /// The right wall's inner face stands at the rightmost point above the table, within the
   /// cabinet's depth and below its first shelf: the right wall itself where the camera sees it,
@@ -28,8 +30,8 @@ struct CabinetSpecParams {
   /// min_fit_points of them: movable objects are lower (their tops 3-9 cm up).
   double wall_evidence_height_m = 0.12;
   /// Refinement: points within fit_window_m of a predicted face (and inside the part's extent)
-  /// measure it when there are at least min_fit_points of them.
-  bool fit_to_points = true;
+  /// measure it when there are at least min_fit_points of them; with fewer the part stays where
+  /// the specification puts it (CabinetBuilderTest.UnseenPartsFollowTheWorldSpecificationAndSaySo).
   double fit_window_m = 0.04;
   /// A wall's inner face is searched this far either side of where the specification puts it
   /// (the table's left edge is often hidden, by books as in the original).

@@ -110,6 +110,38 @@ TEST(CabinetBuilderTest, UnseenPartsFollowTheWorldSpecificationAndSaySo) {
               1e-9);
 }
 
+TEST(CabinetBuilderTest, ACabinetWithABackHasABackPartAndShallowerShelves) {
+  std::vector<Eigen::Vector3d> pts;
+  WallFace(-0.39, 0.62, 0.92, 0.72, 0.93, &pts);
+  WallFace(0.13, 0.62, 0.92, 0.72, 0.93, &pts);
+  Horizontal(0.97, -0.38, 0.12, &pts);
+  Horizontal(1.2, -0.38, 0.12, &pts);
+  for (const bool back : {false, true}) {
+    CabinetSpecParams spec;
+    spec.has_back = back;
+    const auto cab = BuildCabinet(Table(), pts, spec);
+    ASSERT_TRUE(cab.has_value());
+    ASSERT_EQ(cab->parts.size(), back ? 5u : 4u);
+    // The top and the shelf reach from the open front (x = 0.6) to the back wall's inner face
+    // (3 cm in front of the cabinet's back at 0.93) or, without one, to the back itself.
+    const double inner_back = back ? 0.93 - 0.03 : 0.93;
+    for (const char* id : {"cabinet_top", "cabinet_shelf0"}) {
+      const OrientedBox& box = PartById(*cab, id).box;
+      EXPECT_NEAR(box.Support(-Eigen::Vector3d::UnitX()).x(), 0.6, 1e-9) << id;
+      EXPECT_NEAR(box.Support(Eigen::Vector3d::UnitX()).x(), inner_back, 1e-9) << id;
+    }
+    if (!back) {
+      EXPECT_THROW(PartById(*cab, "cabinet_back"), std::runtime_error);
+      continue;
+    }
+    const auto& wall = PartById(*cab, "cabinet_back");
+    EXPECT_FALSE(wall.measured);
+    EXPECT_NEAR(wall.box.Support(Eigen::Vector3d::UnitX()).x(), 0.93, 1e-9);
+    EXPECT_NEAR(wall.box.Support(-Eigen::Vector3d::UnitX()).x(), 0.90, 1e-9);
+    EXPECT_NEAR(wall.box.Support(Eigen::Vector3d::UnitZ()).z(), 0.7 + 0.5 - 0.03, 1e-9);
+  }
+}
+
 TEST(CabinetBuilderTest, NothingAboveTheTableGivesNoCabinet) {
   std::vector<Eigen::Vector3d> pts;
   Horizontal(0.7, -0.5, 0.2, &pts);  // the table itself
