@@ -295,9 +295,9 @@ int main(int argc, char** argv) {
 
   const pickplace::segmentation::SegmentationParams ours_params;
   pickplace::segmentation::SegmentationParams parts_params;
-  parts_params.objects.merge_occluded = false;
-  parts_params.objects.join_containers = false;
-  parts_params.objects.appendage_max_points = 0;
+  parts_params.objects.occlusion.enabled = false;
+  parts_params.objects.containers.enabled = false;
+  parts_params.objects.appendages.max_points = 0;
   pickplace::segmentation::SegmentationParams two_level_params;
   two_level_params.objects.report_parts = true;
   const Method ours = [&](const Scene& s) {

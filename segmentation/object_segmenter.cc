@@ -63,7 +63,7 @@ struct Piece {
 // Local Convexity", CVPR 2014): convex when the normals open away from each other along the line
 // joining the centroids; flat-enough concave edges count as smooth; the sanity criterion rejects
 // "convex" connections where the joining line runs nearly along the edge direction (steps).
-bool Joinable(const Piece& a, const Piece& b, const ObjectSegmenterParams& params) {
+bool Joinable(const Piece& a, const Piece& b, const ConvexityParams& params) {
   if (!a.has_normal || !b.has_normal) return true;
   Eigen::Vector3d d = a.centroid - b.centroid;
   const double len = d.norm();
@@ -77,15 +77,13 @@ bool Joinable(const Piece& a, const Piece& b, const ObjectSegmenterParams& param
   const bool smooth =
       beta < params.concavity_tolerance_rad || len >= params.min_concave_radius_m * beta;
   if (!convex && !smooth) return false;
-  if (params.sanity_criterion) {
-    const Eigen::Vector3d s = a.normal.cross(b.normal);
-    const double sn = s.norm();
-    if (sn > 1e-6) {
-      const double theta = std::acos(std::clamp(std::abs(d.dot(s)) / sn, 0.0, 1.0));
-      const double beta_deg = beta / kDeg;
-      const double theta_thresh = 60.0 * kDeg / (1.0 + std::exp(-0.25 * (beta_deg - 25.0)));
-      if (theta < theta_thresh) return false;
-    }
+  const Eigen::Vector3d s = a.normal.cross(b.normal);
+  const double sn = s.norm();
+  if (sn > 1e-6) {
+    const double theta = std::acos(std::clamp(std::abs(d.dot(s)) / sn, 0.0, 1.0));
+    const double beta_deg = beta / kDeg;
+    const double theta_thresh = 60.0 * kDeg / (1.0 + std::exp(-0.25 * (beta_deg - 25.0)));
+    if (theta < theta_thresh) return false;
   }
   return true;
 }
@@ -185,15 +183,16 @@ class SegmentJoiner {
     std::size_t occlusion_joins = 0, container_joins = 0;
     for (std::uint32_t a = 0; a < count_; ++a) {
       for (std::uint32_t b = a + 1; b < count_; ++b) {
-        if (info_[a].points < static_cast<std::uint32_t>(params_.min_segment_points) ||
-            info_[b].points < static_cast<std::uint32_t>(params_.min_segment_points)) {
+        if (info_[a].points < static_cast<std::uint32_t>(params_.convexity.min_segment_points) ||
+            info_[b].points < static_cast<std::uint32_t>(params_.convexity.min_segment_points)) {
           continue;
         }
         if (joined.Find(a) == joined.Find(b)) continue;
-        if (params_.join_containers && ContainerParts(info_[a], info_[b])) {
+        if (params_.containers.enabled && ContainerParts(info_[a], info_[b])) {
           joined.Unite(a, b);
           ++container_joins;
-        } else if (params_.merge_occluded && s_.organized && !Contains(adjacency, PairKey(a, b)) &&
+        } else if (params_.occlusion.enabled && s_.organized &&
+                   !Contains(adjacency, PairKey(a, b)) &&
                    Occluded(info_[a], info_[b], static_cast<std::int32_t>(a),
                             static_cast<std::int32_t>(b))) {
           joined.Unite(a, b);
@@ -207,13 +206,13 @@ class SegmentJoiner {
     for (std::uint32_t g = 0; g < count_; ++g) group_points[joined.Find(g)] += info_[g].points;
     for (std::uint32_t a = 0; a < count_; ++a) {
       const std::uint32_t ga = joined.Find(a);
-      if (group_points[ga] > static_cast<std::uint64_t>(params_.appendage_max_points)) continue;
-      double best = params_.appendage_max_gap_m;
+      if (group_points[ga] > static_cast<std::uint64_t>(params_.appendages.max_points)) continue;
+      double best = params_.appendages.max_gap_m;
       std::int64_t target = -1;
       for (std::uint32_t b = 0; b < count_; ++b) {
         const std::uint32_t gb = joined.Find(b);
         if (gb == ga) continue;
-        if (group_points[ga] > params_.appendage_max_fraction * group_points[gb]) continue;
+        if (group_points[ga] > params_.appendages.max_fraction * group_points[gb]) continue;
         const double d = Distance(info_[a], info_[b], best);
         if (d <= best) {
           best = d;
@@ -307,17 +306,17 @@ class SegmentJoiner {
   // The inside of a container is concave, and its outline on the table is an arc of the same
   // circle as the outline of the container's outside.
   bool ContainerParts(const SegmentInfo& a, const SegmentInfo& b) const {
-    const double concave = -1.0 / params_.container_max_radius_m;
+    const double concave = -1.0 / params_.containers.max_radius_m;
     if (a.curvature > concave && b.curvature > concave) return false;
     if (!a.outline || !b.outline) return false;
     const double r = std::max(a.outline->radius_m, b.outline->radius_m);
-    if (r > params_.container_max_radius_m) return false;
+    if (r > params_.containers.max_radius_m) return false;
     if (a.outline->rms_m > 0.25 * a.outline->radius_m ||
         b.outline->rms_m > 0.25 * b.outline->radius_m) {
       return false;
     }
-    return (a.outline->center - b.outline->center).norm() <= params_.max_container_offset * r &&
-           std::abs(a.outline->radius_m - b.outline->radius_m) <= params_.max_container_offset * r;
+    return (a.outline->center - b.outline->center).norm() <= params_.containers.max_offset * r &&
+           std::abs(a.outline->radius_m - b.outline->radius_m) <= params_.containers.max_offset * r;
   }
 
   bool Occluded(const SegmentInfo& a, const SegmentInfo& b, std::int32_t ga, std::int32_t gb) {
@@ -325,8 +324,9 @@ class SegmentJoiner {
     for (std::size_t k = 0; k < a.histogram.size(); ++k) {
       similarity += std::min(a.histogram[k], b.histogram[k]);
     }
-    if (similarity < params_.min_colour_similarity) return false;
-    if (a.normal.dot(b.normal) < std::cos(params_.max_union_normal_angle_rad)) return false;
+    if (similarity < params_.occlusion.min_colour_similarity) return false;
+    if (a.normal.dot(b.normal) < std::cos(params_.occlusion.max_union_normal_angle_rad))
+      return false;
 
     // The nearest boundary samples in the image.
     const int W = s_.grid_width;
@@ -345,7 +345,7 @@ class SegmentJoiner {
       }
     }
     const double diagonal = std::hypot(s_.grid_width, s_.grid_height);
-    if (std::sqrt(best) > params_.max_gap_fraction * diagonal) return false;
+    if (std::sqrt(best) > params_.occlusion.max_gap_fraction * diagonal) return false;
     if (!GapOccluded(pa, pb, ga, gb)) return false;
 
     // One smooth surface through both.
@@ -355,7 +355,8 @@ class SegmentJoiner {
     const double na = static_cast<double>(a.fit_points.size());
     const double nb = static_cast<double>(b.fit_points.size());
     const double separate = std::sqrt((na * a.rms * a.rms + nb * b.rms * b.rms) / (na + nb));
-    return union_rms <= params_.max_union_rms_ratio * separate + params_.union_rms_slack_m;
+    return union_rms <=
+           params_.occlusion.max_union_rms_ratio * separate + params_.occlusion.union_rms_slack_m;
   }
 
   // True when every visible sample on the image line between the two segments lies in front of
@@ -377,7 +378,7 @@ class SegmentJoiner {
       if (g == ga || g == gb) continue;
       if (!s_.valid[i]) continue;
       const double expected = range0 + t * (range1 - range0);
-      if (s_.range[i] < expected - params_.occluder_margin_m) {
+      if (s_.range[i] < expected - params_.occlusion.occluder_margin_m) {
         ++in_front;
       } else {
         ++behind;
@@ -397,45 +398,12 @@ class SegmentJoiner {
   std::size_t appendage_joins_ = 0;
 };
 
-}  // namespace
-
-void ObjectSegmenterParams::Validate() const {
-  const auto bad = [](const std::string& what) {
-    throw std::invalid_argument("ObjectSegmenterParams: " + what);
-  };
-  if (!(max_height_m > 0.0) || !(hull_margin_m >= 0.0) || !std::isfinite(max_height_m)) {
-    bad("max_height_m must be > 0 and hull_margin_m >= 0");
-  }
-  if (!(band_min_tilt_rad >= 0.0 && band_min_tilt_rad <= M_PI)) {
-    bad("band_min_tilt_rad must be in [0, pi]");
-  }
-  if (cell_size < 1 || !(cell_size_m > 0.0)) bad("cell_size >= 1 and cell_size_m > 0 required");
-  if (!(piece_max_normal_angle_rad > 0.0) || !(concavity_tolerance_rad >= 0.0)) {
-    bad("piece_max_normal_angle_rad > 0 and concavity_tolerance_rad >= 0 required");
-  }
-  if (min_segment_points < 0 || min_object_points < 0) bad("point counts must be >= 0");
-  if (!(min_colour_similarity >= 0.0 && min_colour_similarity <= 1.0) ||
-      !(max_union_rms_ratio > 0.0) || !(union_rms_slack_m >= 0.0) ||
-      !(max_union_normal_angle_rad >= 0.0) || !(occluder_margin_m >= 0.0) ||
-      !(max_gap_fraction >= 0.0)) {
-    bad("occlusion parameters out of range");
-  }
-}
-
-ObjectSamples SegmentObjectsInSamples(const SurfaceSamples& s, const TableSamples& table,
-                                      const TableFinderParams& table_params,
-                                      const ObjectSegmenterParams& params,
-                                      const NoiseModel& noise) {
-  params.Validate();
-  if (table.is_table.size() != s.size()) {
-    throw std::invalid_argument("SegmentObjectsInSamples: the table was found in other samples");
-  }
+// Stage 1: the samples in the prism above the table.
+std::vector<std::uint8_t> SelectCandidates(const SurfaceSamples& s, const TableSamples& table,
+                                           const TableFinderParams& table_params,
+                                           const PrismParams& params, const NoiseModel& noise) {
   const std::size_t n = s.size();
   const Plane& plane = table.plane_sensor;
-  ObjectSamples out;
-  out.object_of_sample.assign(n, -1);
-
-  // 1. Samples in the prism above the table.
   const double cos_band = std::cos(params.band_min_tilt_rad);
   const double cos_flat = std::cos(table_params.max_normal_angle_rad);
   std::vector<std::uint8_t> candidate(n, 0);
@@ -454,14 +422,21 @@ ObjectSamples SegmentObjectsInSamples(const SurfaceSamples& s, const TableSample
       if (c > cos_band && c < cos_flat) continue;
     }
     // Beyond the table's edge only what rises above the band: the steep face of the table's own
-    // edge lies in the band there (taken for an object's side, it joined a box standing at the
-    // front edge to 17 cm of the edge).
+    // edge lies in the band there, and taken for an object's side it would join a box standing
+    // at the front edge to the edge (SceneSegmenterTest.ABoxAtTheFrontEdgeIsNotJoinedToTheEdge).
     const double margin = h <= tolerance ? 0.0 : params.hull_margin_m;
     if (!InConvexPolygon(table.hull_uv, table.Project(p), margin)) continue;
     candidate[i] = 1;
   }
+  return candidate;
+}
 
-  // 2. Pieces: connected, smooth parts of small cells.
+// Stage 2a: the cell of every sample (organized: a block of the grid; unorganized: a cube, for
+// candidates only).
+std::vector<std::uint32_t> AssignCells(const SurfaceSamples& s,
+                                       const std::vector<std::uint8_t>& candidate,
+                                       const PieceParams& params) {
+  const std::size_t n = s.size();
   std::vector<std::uint32_t> cell(n, 0);
   if (s.organized) {
     const int cells_per_row = (s.grid_width + params.cell_size - 1) / params.cell_size;
@@ -483,7 +458,16 @@ ObjectSamples SegmentObjectsInSamples(const SurfaceSamples& s, const TableSample
       cell[i] = cell_id.emplace(key, static_cast<std::uint32_t>(cell_id.size())).first->second;
     }
   }
-  const float cos_piece = static_cast<float>(std::cos(params.piece_max_normal_angle_rad));
+  return cell;
+}
+
+// Stage 2b: pieces, the connected, smooth parts of the cells; piece_of_sample gets each
+// candidate's piece (-1 elsewhere).
+std::vector<Piece> BuildPieces(const SurfaceSamples& s, const std::vector<std::uint8_t>& candidate,
+                               const std::vector<std::uint32_t>& cell, const PieceParams& params,
+                               std::vector<std::int32_t>& piece_of_sample) {
+  const std::size_t n = s.size();
+  const float cos_piece = static_cast<float>(std::cos(params.max_normal_angle_rad));
   UnionFind piece_sets(n);
   for (const auto& e : s.edges) {
     const std::uint32_t a = e[0], b = e[1];
@@ -494,7 +478,7 @@ ObjectSamples SegmentObjectsInSamples(const SurfaceSamples& s, const TableSample
     }
     piece_sets.Unite(a, b);
   }
-  std::vector<std::int32_t> piece_of_sample(n, -1);
+  piece_of_sample.assign(n, -1);
   std::vector<Piece> pieces;
   {
     std::vector<std::int32_t> piece_of_root(n, -1);
@@ -520,9 +504,12 @@ ObjectSamples SegmentObjectsInSamples(const SurfaceSamples& s, const TableSample
     piece.has_normal = len > 0.0;
     if (piece.has_normal) piece.normal = piece.normal_sum / len;
   }
-  out.pieces = pieces.size();
+  return pieces;
+}
 
-  // 3. Piece adjacency, weighted by the length of the common boundary.
+// Stage 2c: piece adjacency, weighted by the length of the common boundary.
+PairCounts PieceAdjacency(const SurfaceSamples& s,
+                          const std::vector<std::int32_t>& piece_of_sample) {
   PairCounts piece_pairs;
   for (const auto& e : s.edges) {
     const std::int32_t a = piece_of_sample[e[0]], b = piece_of_sample[e[1]];
@@ -530,12 +517,14 @@ ObjectSamples SegmentObjectsInSamples(const SurfaceSamples& s, const TableSample
     piece_pairs.emplace_back(PairKey(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b)),
                              1);
   }
-  const PairCounts piece_adjacency = MergePairs(std::move(piece_pairs));
+  return MergePairs(std::move(piece_pairs));
+}
 
-  // 4. LCCP: join pieces over convex (or flat) connections. Pieces of one or two samples have no
-  // reliable centroid or normal and follow their best-connected neighbour instead.
+// Stage 3a, LCCP: join pieces over convex (or flat) connections. Pieces of one or two samples
+// have no reliable centroid or normal and follow their best-connected neighbour instead.
+void JoinConvexPieces(const std::vector<Piece>& pieces, const PairCounts& piece_adjacency,
+                      const ConvexityParams& params, UnionFind& segments) {
   constexpr std::uint32_t kTinyPiece = 3;
-  UnionFind segments(pieces.size());
   std::vector<std::uint32_t> best_neighbour(pieces.size(), 0);
   std::vector<std::uint32_t> best_boundary(pieces.size(), 0);
   for (const auto& [key, count] : piece_adjacency) {
@@ -562,8 +551,11 @@ ObjectSamples SegmentObjectsInSamples(const SurfaceSamples& s, const TableSample
       segments.Unite(k, best_neighbour[k]);
     }
   }
+}
 
-  // 5. Small segments join the neighbour they share the longest boundary with.
+// Stage 3b: small segments join the neighbour they share the longest boundary with.
+void AbsorbSmallSegments(const std::vector<Piece>& pieces, const PairCounts& piece_adjacency,
+                         const ConvexityParams& params, UnionFind& segments) {
   const auto segment_points = [&]() {
     std::vector<std::uint32_t> points(pieces.size(), 0);
     for (std::uint32_t k = 0; k < pieces.size(); ++k) points[segments.Find(k)] += pieces[k].points;
@@ -602,18 +594,132 @@ ObjectSamples SegmentObjectsInSamples(const SurfaceSamples& s, const TableSample
     }
     if (!changed) break;
   }
+}
 
-  // Dense segment ids.
-  std::vector<std::int32_t> segment_of_piece(pieces.size(), -1);
+// Dense segment ids per piece (0..count-1, in piece order); returns the count.
+std::size_t DenseSegmentIds(std::size_t piece_count, UnionFind& segments,
+                            std::vector<std::int32_t>& segment_of_piece) {
+  segment_of_piece.assign(piece_count, -1);
   std::size_t segment_count = 0;
-  {
-    std::vector<std::int32_t> id_of_root(pieces.size(), -1);
-    for (std::uint32_t k = 0; k < pieces.size(); ++k) {
-      const std::uint32_t root = segments.Find(k);
-      if (id_of_root[root] < 0) id_of_root[root] = static_cast<std::int32_t>(segment_count++);
-      segment_of_piece[k] = id_of_root[root];
+  std::vector<std::int32_t> id_of_root(piece_count, -1);
+  for (std::uint32_t k = 0; k < piece_count; ++k) {
+    const std::uint32_t root = segments.Find(k);
+    if (id_of_root[root] < 0) id_of_root[root] = static_cast<std::int32_t>(segment_count++);
+    segment_of_piece[k] = id_of_root[root];
+  }
+  return segment_count;
+}
+
+// Segment adjacency from the pieces', weighted by the length of the common boundary.
+PairCounts SegmentAdjacency(const PairCounts& piece_adjacency,
+                            const std::vector<std::int32_t>& segment_of_piece) {
+  PairCounts segment_pairs;
+  for (const auto& [key, count] : piece_adjacency) {
+    const std::int32_t a = segment_of_piece[key >> 32];
+    const std::int32_t b = segment_of_piece[key & 0xffffffffu];
+    if (a != b) {
+      segment_pairs.emplace_back(
+          PairKey(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b)), count);
     }
   }
+  return MergePairs(std::move(segment_pairs));
+}
+
+// Stage 5: objects are the groups with enough points that rise above the table (not a patch of
+// table seen through a handle), numbered by decreasing size into id_of_sample; returns how many.
+std::size_t NumberObjects(const SurfaceSamples& s, const Plane& plane,
+                          const std::vector<std::int32_t>& group_of_sample,
+                          const ObjectFilterParams& params,
+                          std::vector<std::int32_t>& id_of_sample) {
+  const std::size_t n = s.size();
+  std::vector<std::uint64_t> points(n, 0);
+  std::vector<std::uint32_t> samples_in(n, 0), samples_above(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t g = group_of_sample[i];
+    if (g < 0) continue;
+    points[g] += s.point_count[i];
+    ++samples_in[g];
+    if (plane.SignedDistance(s.position[i].cast<double>()) > params.min_height_m) {
+      ++samples_above[g];
+    }
+  }
+  std::vector<std::int32_t> order;
+  for (std::size_t g = 0; g < n; ++g) {
+    if (points[g] > 0 && points[g] >= static_cast<std::uint64_t>(params.min_points) &&
+        samples_above[g] >= std::max(3.0, 0.02 * samples_in[g])) {
+      order.push_back(static_cast<std::int32_t>(g));
+    }
+  }
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::int32_t a, std::int32_t b) { return points[a] > points[b]; });
+  std::vector<std::int32_t> id_of_group(n, -1);
+  for (std::size_t k = 0; k < order.size(); ++k)
+    id_of_group[order[k]] = static_cast<std::int32_t>(k);
+  id_of_sample.assign(n, -1);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (group_of_sample[i] >= 0) id_of_sample[i] = id_of_group[group_of_sample[i]];
+  }
+  return order.size();
+}
+
+}  // namespace
+
+void ObjectSegmenterParams::Validate() const {
+  const auto bad = [](const std::string& what) {
+    throw std::invalid_argument("ObjectSegmenterParams: " + what);
+  };
+  if (!(prism.max_height_m > 0.0) || !(prism.hull_margin_m >= 0.0) ||
+      !std::isfinite(prism.max_height_m)) {
+    bad("prism.max_height_m must be > 0 and prism.hull_margin_m >= 0");
+  }
+  if (!(prism.band_min_tilt_rad >= 0.0 && prism.band_min_tilt_rad <= M_PI)) {
+    bad("prism.band_min_tilt_rad must be in [0, pi]");
+  }
+  if (pieces.cell_size < 1 || !(pieces.cell_size_m > 0.0)) {
+    bad("pieces.cell_size >= 1 and pieces.cell_size_m > 0 required");
+  }
+  if (!(pieces.max_normal_angle_rad > 0.0) || !(convexity.concavity_tolerance_rad >= 0.0)) {
+    bad("pieces.max_normal_angle_rad > 0 and convexity.concavity_tolerance_rad >= 0 required");
+  }
+  if (convexity.min_segment_points < 0 || filter.min_points < 0) {
+    bad("point counts must be >= 0");
+  }
+  if (!(occlusion.min_colour_similarity >= 0.0 && occlusion.min_colour_similarity <= 1.0) ||
+      !(occlusion.max_union_rms_ratio > 0.0) || !(occlusion.union_rms_slack_m >= 0.0) ||
+      !(occlusion.max_union_normal_angle_rad >= 0.0) || !(occlusion.occluder_margin_m >= 0.0) ||
+      !(occlusion.max_gap_fraction >= 0.0)) {
+    bad("occlusion parameters out of range");
+  }
+}
+
+ObjectSamples SegmentObjectsInSamples(const SurfaceSamples& s, const TableSamples& table,
+                                      const TableFinderParams& table_params,
+                                      const ObjectSegmenterParams& params,
+                                      const NoiseModel& noise) {
+  params.Validate();
+  if (table.is_table.size() != s.size()) {
+    throw std::invalid_argument("SegmentObjectsInSamples: the table was found in other samples");
+  }
+  const std::size_t n = s.size();
+  const Plane& plane = table.plane_sensor;
+  ObjectSamples out;
+  out.object_of_sample.assign(n, -1);
+
+  const std::vector<std::uint8_t> candidate =
+      SelectCandidates(s, table, table_params, params.prism, noise);
+
+  const std::vector<std::uint32_t> cell = AssignCells(s, candidate, params.pieces);
+  std::vector<std::int32_t> piece_of_sample;
+  const std::vector<Piece> pieces = BuildPieces(s, candidate, cell, params.pieces, piece_of_sample);
+  out.pieces = pieces.size();
+  const PairCounts piece_adjacency = PieceAdjacency(s, piece_of_sample);
+
+  UnionFind segments(pieces.size());
+  JoinConvexPieces(pieces, piece_adjacency, params.convexity, segments);
+  AbsorbSmallSegments(pieces, piece_adjacency, params.convexity, segments);
+
+  std::vector<std::int32_t> segment_of_piece;
+  const std::size_t segment_count = DenseSegmentIds(pieces.size(), segments, segment_of_piece);
   out.convex_segments = segment_count;
   std::vector<std::int32_t> segment_of_sample(n, -1);
   for (std::size_t i = 0; i < n; ++i) {
@@ -624,59 +730,20 @@ ObjectSamples SegmentObjectsInSamples(const SurfaceSamples& s, const TableSample
   const std::vector<std::int32_t> part_segment_of_sample =
       params.report_parts ? segment_of_sample : std::vector<std::int32_t>{};
 
-  // 6. Segments of one object that no convex connection joins.
+  // Stage 4: segments of one object that no convex connection joins.
   if (segment_count > 1) {
-    PairCounts segment_pairs;
-    for (const auto& [key, count] : piece_adjacency) {
-      const std::int32_t a = segment_of_piece[key >> 32];
-      const std::int32_t b = segment_of_piece[key & 0xffffffffu];
-      if (a != b) {
-        segment_pairs.emplace_back(
-            PairKey(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b)), count);
-      }
-    }
-    const PairCounts segment_adjacency = MergePairs(std::move(segment_pairs));
+    const PairCounts segment_adjacency = SegmentAdjacency(piece_adjacency, segment_of_piece);
     SegmentJoiner joiner(s, table, params, segment_of_sample, segment_count);
     std::tie(out.occlusion_joins, out.container_joins) = joiner.Run(segment_adjacency);
     out.appendage_joins = joiner.appendage_joins_;
   }
 
-  // 7. Objects: segments with enough points that rise above the table (not a patch of table
-  // seen through a handle), by decreasing size. The parts, when asked for, by the same rules.
-  const auto number = [&](const std::vector<std::int32_t>& group_of_sample,
-                          std::vector<std::int32_t>& id_of_sample) {
-    std::vector<std::uint64_t> points(n, 0);
-    std::vector<std::uint32_t> samples_in(n, 0), samples_above(n, 0);
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::int32_t g = group_of_sample[i];
-      if (g < 0) continue;
-      points[g] += s.point_count[i];
-      ++samples_in[g];
-      if (plane.SignedDistance(s.position[i].cast<double>()) > params.min_object_height_m) {
-        ++samples_above[g];
-      }
-    }
-    std::vector<std::int32_t> order;
-    for (std::size_t g = 0; g < n; ++g) {
-      if (points[g] > 0 && points[g] >= static_cast<std::uint64_t>(params.min_object_points) &&
-          samples_above[g] >= std::max(3.0, 0.02 * samples_in[g])) {
-        order.push_back(static_cast<std::int32_t>(g));
-      }
-    }
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::int32_t a, std::int32_t b) { return points[a] > points[b]; });
-    std::vector<std::int32_t> id_of_group(n, -1);
-    for (std::size_t k = 0; k < order.size(); ++k)
-      id_of_group[order[k]] = static_cast<std::int32_t>(k);
-    id_of_sample.assign(n, -1);
-    for (std::size_t i = 0; i < n; ++i) {
-      if (group_of_sample[i] >= 0) id_of_sample[i] = id_of_group[group_of_sample[i]];
-    }
-    return order.size();
-  };
-  const std::size_t objects = number(segment_of_sample, out.object_of_sample);
+  // Stage 5: the objects, and the parts when asked for, by the same rules.
+  const std::size_t objects =
+      NumberObjects(s, plane, segment_of_sample, params.filter, out.object_of_sample);
   if (params.report_parts) {
-    out.part_count = number(part_segment_of_sample, out.part_of_sample);
+    out.part_count =
+        NumberObjects(s, plane, part_segment_of_sample, params.filter, out.part_of_sample);
   }
   out.count = objects;
   return out;

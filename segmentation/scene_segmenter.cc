@@ -177,8 +177,8 @@ SceneSegmentation SegmentScene(const worldmodel::PointCloud& stereo,
   SegmentationParams seg = params.segmentation;
   seg.frame = WorkFrame::kBase;
   seg.table.up = Eigen::Vector3d::UnitZ();
-  seg.objects.appendage_max_points = params.appendage_max_points;
-  seg.objects.hull_margin_m = params.object_overhang_m;
+  seg.objects.appendages.max_points = params.appendage_max_points;
+  seg.objects.prism.hull_margin_m = params.object_overhang_m;
   seg.Validate();
   params.cabinet.Validate();
 

@@ -197,9 +197,9 @@ SegmentationParams ForCloudSize(const worldmodel::PointCloud& cloud,
   SegmentationParams p = params;
   p.sampling.grid_stride *= k;
   const int k2 = k * k;
-  p.objects.min_segment_points *= k2;
-  p.objects.min_object_points *= k2;
-  p.objects.appendage_max_points *= k2;
+  p.objects.convexity.min_segment_points *= k2;
+  p.objects.filter.min_points *= k2;
+  p.objects.appendages.max_points *= k2;
   notes.push_back("the cloud has " + std::to_string(cloud.size()) + " points, more than " +
                   std::to_string(max) + ": sampled every " +
                   std::to_string(p.sampling.grid_stride) + " x " +

@@ -31,8 +31,8 @@ struct SegmentationParams {
   ShapeParams shapes;
   /// Segment, SegmentOnTable (without samples): an organized cloud of more points than this is
   /// sampled k times more coarsely (grid_stride x k, the smallest k that brings it down to this
-  /// size's sample count), and the point counts of `objects` (min_segment_points,
-  /// min_object_points, appendage_max_points) grow by k^2 to match, with a note: a 5-megapixel
+  /// size's sample count), and the point counts of `objects` (convexity.min_segment_points,
+  /// filter.min_points, appendages.max_points) grow by k^2 to match, with a note: a 5-megapixel
   /// cloud segments like a VGA one of the same view, in bounded time, and every input point is
   /// still labelled. 0 disables.
   std::size_t max_organized_points = 4 * 640 * 480;

@@ -132,7 +132,7 @@ TEST(ObjectSegmenterTest, PiecesCutApartByAnOccluderAreJoined) {
   EXPECT_GE(joined.objects.occlusion_joins, 1u);
 
   ObjectSegmenterParams apart;
-  apart.merge_occluded = false;
+  apart.occlusion.enabled = false;
   EXPECT_EQ(SegmentSamples(r.cloud, apart).objects.count, 3u);
 }
 
@@ -162,7 +162,7 @@ TEST(ObjectSegmenterTest, MinimumObjectSize) {
   const testing::RenderedScene r = testing::Render(scene);
   EXPECT_EQ(SegmentSamples(r.cloud).objects.count, 2u);
   ObjectSegmenterParams params;
-  params.min_object_points = 3000;  // more than the small box has
+  params.filter.min_points = 3000;  // more than the small box has
   EXPECT_EQ(SegmentSamples(r.cloud, params).objects.count, 1u);
 }
 
@@ -174,8 +174,8 @@ TEST(ObjectSegmenterTest, RealPotsInsideAndOutsideAreOneObject) {
   EXPECT_EQ(run.objects.count, 3u);
   EXPECT_GE(run.objects.container_joins, 1u);
   ObjectSegmenterParams apart;
-  apart.join_containers = false;
-  apart.appendage_max_points = 0;
+  apart.containers.enabled = false;
+  apart.appendages.max_points = 0;
   EXPECT_GT(SegmentSamples(c.cloud, apart).objects.count, 3u);
 }
 
@@ -185,12 +185,12 @@ TEST(ObjectSegmenterTest, RejectsBadParametersAndForeignTables) {
   const testing::RenderedScene r = testing::Render(scene);
   SegmentRun run = SegmentSamples(r.cloud);
   ObjectSegmenterParams bad;
-  bad.cell_size = 0;
+  bad.pieces.cell_size = 0;
   EXPECT_THROW(
       SegmentObjectsInSamples(run.samples, run.table, TableFinderParams{}, bad, NoiseModel{}),
       std::invalid_argument);
   bad = ObjectSegmenterParams{};
-  bad.min_colour_similarity = 2.0;
+  bad.occlusion.min_colour_similarity = 2.0;
   EXPECT_THROW(bad.Validate(), std::invalid_argument);
   TableSamples foreign = run.table;
   foreign.is_table.resize(10);

@@ -173,7 +173,7 @@ TEST(TabletopSegmenterTest, MisuseThrows) {
   colours.colours.resize(1);
   EXPECT_THROW(Segment(colours), std::invalid_argument);
   SegmentationParams params;
-  params.objects.max_height_m = -1.0;
+  params.objects.prism.max_height_m = -1.0;
   EXPECT_THROW(Segment(PointCloud{}, params), std::invalid_argument);
   params = SegmentationParams{};
   params.shapes.top_quantile = 2.0;
