@@ -163,37 +163,31 @@ TableModel MakeTableModel(const Table& table, const worldmodel::PointCloud* lase
 
 bool IsRound(const ObjectModel& o) { return o.cylinder.has_value(); }
 
-}  // namespace
-
-SceneSegmentation SegmentScene(const worldmodel::PointCloud& stereo,
-                               const worldmodel::PointCloud* laser,
-                               const SceneSegmenterParams& params,
-                               const std::vector<ObjectModel>& previous,
-                               const std::vector<Eigen::Vector3d>* points_base) {
-  const auto start = std::chrono::steady_clock::now();
-  SceneSegmentation out;
-  stereo.Validate();
-  if (laser) laser->Validate();
+// The camera-frame segmenter's parameters for the robot frame: base_link, +z up, and the
+// scene's own appendage and overhang rules.
+SegmentationParams RobotFrameParams(const SceneSegmenterParams& params) {
   SegmentationParams seg = params.segmentation;
   seg.frame = WorkFrame::kBase;
   seg.table.up = Eigen::Vector3d::UnitZ();
   seg.objects.appendages.max_points = params.appendage_max_points;
   seg.objects.prism.hull_margin_m = params.object_overhang_m;
-  seg.Validate();
-  params.cabinet.Validate();
+  return seg;
+}
 
-  // Horizontal planes, largest first, on one set of surface samples; each search masks the
-  // previous plane's samples.
-  SurfaceSamples samples = SampleSurface(stereo, seg.sampling);
-  const std::vector<std::uint8_t> all_valid = samples.valid;  // restored after the plane search
-  if (std::none_of(samples.valid.begin(), samples.valid.end(), [](std::uint8_t v) { return v; })) {
-    out.status = SegmentationStatus::kNoValidPoints;
-    out.notes.push_back("no table in view: the stereo cloud has no valid points");
-    return out;
-  }
+// A horizontal plane in base_link and the number of samples on it.
+using PlaneFound = std::pair<Table, std::size_t>;
+
+// Horizontal planes, largest first, on one set of surface samples; each search masks the
+// previous plane's samples (the caller restores `samples.valid`). Every plane found goes into
+// `planes`; those in the table's height band are returned.
+std::vector<PlaneFound> FindHorizontalPlanes(const worldmodel::PointCloud& stereo,
+                                             const SegmentationParams& seg,
+                                             const SceneSegmenterParams& params,
+                                             SurfaceSamples& samples,
+                                             std::vector<PlaneCandidate>& planes) {
   const Eigen::Vector3d up_sensor =
       stereo.X_base_sensor.linear().transpose() * Eigen::Vector3d::UnitZ();
-  std::vector<std::pair<Table, std::size_t>> candidates;
+  std::vector<PlaneFound> candidates;
   for (int k = 0; k < params.max_planes; ++k) {
     const std::optional<TableSamples> found =
         FindTableInSamples(samples, seg.table, seg.sampling.noise, up_sensor);
@@ -202,16 +196,21 @@ SceneSegmentation SegmentScene(const worldmodel::PointCloud& stereo,
     const double above_floor = plane.height_m + worldmodel::kFootprintToBaseLinkZ;
     const bool in_band =
         above_floor >= params.min_table_height_m && above_floor <= params.max_table_height_m;
-    out.planes.push_back({plane.height_m, found->table_samples, in_band});
+    planes.push_back({plane.height_m, found->table_samples, in_band});
     if (in_band) candidates.push_back({plane, found->table_samples});
     for (std::size_t i = 0; i < samples.size(); ++i) {
       if (found->is_table[i]) samples.valid[i] = 0;
     }
   }
-  // The largest plane, unless one with at least min_table_share of its points lies lower by
-  // more than the tallest object: the table under a shelf (a compartment holds the objects). A
-  // plane just below the largest one is not that (a patch 2.3 cm below the table top, a tenth of
-  // its size, had been taken for the table after a pick, and every set-down then collided).
+  return candidates;
+}
+
+// The largest plane, unless one with at least min_table_share of its points lies lower by
+// more than the tallest object: the table under a shelf (a compartment holds the objects). A
+// plane just below the largest one is not that
+// (SceneSegmenterTest.APatchJustBelowTheTableTopIsNotTheTable). nullptr without candidates.
+const Table* ChooseTable(const std::vector<PlaneFound>& candidates,
+                         const SceneSegmenterParams& params) {
   const Table* table = nullptr;
   std::size_t largest = 0;
   for (const auto& c : candidates) {
@@ -228,93 +227,88 @@ SceneSegmentation SegmentScene(const worldmodel::PointCloud& stereo,
       table = &c.first;
     }
   }
-  // The table seen in pieces (a cabinet wall hides the part between them, or the view ends
-  // there) is one table: the candidates level with it join its hull. Without this an object on
-  // the smaller piece (the table right of the cabinet, a quarter of the view) lies outside the
-  // table's hull and is not an object at all.
-  std::optional<Table> joined;
-  if (table) {
-    joined = *table;
-    std::vector<Eigen::Vector2d> xy;
-    std::vector<const Eigen::Vector3d*> corners;
-    for (const auto& c : candidates) {
-      if (&c.first != table &&
-          std::abs(c.first.height_m - table->height_m) > params.level_plane_join_m) {
-        continue;
-      }
-      for (const auto& p : c.first.hull) {
-        xy.emplace_back(p.x(), p.y());
-        corners.push_back(&p);
-      }
-    }
-    if (corners.size() > table->hull.size()) {
-      const std::vector<Eigen::Vector2d> hull = ConvexHull2d(xy);
-      joined->hull.clear();
-      for (const auto& h : hull) {
-        for (std::size_t i = 0; i < xy.size(); ++i) {
-          if (xy[i] == h) {
-            joined->hull.push_back(*corners[i]);
-            break;
-          }
-        }
-      }
-      joined->area_m2 = PolygonArea(hull);
-    }
-    table = &*joined;
-  }
-  if (!table) {
-    out.status = SegmentationStatus::kNoTable;
-    out.notes.push_back("no table in view: no horizontal plane " +
-                        std::to_string(params.min_table_height_m) + "-" +
-                        std::to_string(params.max_table_height_m) + " m above the floor");
-    out.elapsed_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    return out;
-  }
-  out.status = SegmentationStatus::kOk;
-  out.table = MakeTableModel(*table, laser, params);
+  return table;
+}
 
-  samples.valid = all_valid;
-  const SegmentationResult objects = SegmentOnTable(stereo, samples, *table, seg);
-
-  if (params.build_cabinet) {
-    std::vector<Eigen::Vector3d> pts;
-    if (!points_base) {
-      pts.reserve(stereo.size() + (laser ? laser->size() : 0));
-      for (std::size_t i = 0; i < stereo.size(); ++i) {
-        if (stereo.points[i].allFinite()) pts.push_back(stereo.PointInBase(i));
-      }
-      if (laser) {
-        for (std::size_t i = 0; i < laser->size(); ++i) {
-          if (laser->points[i].allFinite()) pts.push_back(laser->PointInBase(i));
+// The table seen in pieces (a cabinet wall hides the part between them, or the view ends
+// there) is one table: the candidates level with it join its hull. Without this an object on
+// the smaller piece lies outside the table's hull and is not an object at all
+// (SceneSegmenterTest.AnObjectOnAPieceOfTheTableSeenApartIsFound). `table` is one of
+// `candidates`.
+Table JoinLevelPlanes(const std::vector<PlaneFound>& candidates, const Table& table,
+                      const SceneSegmenterParams& params) {
+  Table joined = table;
+  std::vector<Eigen::Vector2d> xy;
+  std::vector<const Eigen::Vector3d*> corners;
+  for (const auto& c : candidates) {
+    if (&c.first != &table &&
+        std::abs(c.first.height_m - table.height_m) > params.level_plane_join_m) {
+      continue;
+    }
+    for (const auto& p : c.first.hull) {
+      xy.emplace_back(p.x(), p.y());
+      corners.push_back(&p);
+    }
+  }
+  if (corners.size() > table.hull.size()) {
+    const std::vector<Eigen::Vector2d> hull = ConvexHull2d(xy);
+    joined.hull.clear();
+    for (const auto& h : hull) {
+      for (std::size_t i = 0; i < xy.size(); ++i) {
+        if (xy[i] == h) {
+          joined.hull.push_back(*corners[i]);
+          break;
         }
       }
     }
-    out.cabinet = BuildCabinet(*out.table, points_base ? *points_base : pts, params.cabinet);
-    if (!out.cabinet) out.notes.push_back("no cabinet: nothing stands above the table");
+    joined.area_m2 = PolygonArea(hull);
   }
+  return joined;
+}
 
-  // Movable objects: clusters that are not part of the cabinet, with their top 3-9 cm above
-  // the table.
-  struct Candidate {
-    ObjectModel model;
-    std::uint32_t label;
-  };
+// The finite stereo and laser points in base_link, for the cabinet fit.
+std::vector<Eigen::Vector3d> PointsInBase(const worldmodel::PointCloud& stereo,
+                                          const worldmodel::PointCloud* laser) {
+  std::vector<Eigen::Vector3d> pts;
+  pts.reserve(stereo.size() + (laser ? laser->size() : 0));
+  for (std::size_t i = 0; i < stereo.size(); ++i) {
+    if (stereo.points[i].allFinite()) pts.push_back(stereo.PointInBase(i));
+  }
+  if (laser) {
+    for (std::size_t i = 0; i < laser->size(); ++i) {
+      if (laser->points[i].allFinite()) pts.push_back(laser->PointInBase(i));
+    }
+  }
+  return pts;
+}
+
+// A movable object and its label in the camera-frame segmentation.
+struct Candidate {
+  ObjectModel model;
+  std::uint32_t label;
+};
+
+// Movable objects: clusters that are not part of the cabinet, with their top 3-9 cm above
+// the table. The others are said in `notes`.
+std::vector<Candidate> MovableObjects(const SegmentationResult& objects,
+                                      const std::optional<worldmodel::CabinetModel>& cabinet_model,
+                                      const SceneSegmenterParams& params,
+                                      std::vector<std::string>& notes) {
   std::vector<Candidate> found;
   for (const auto& o : objects.objects) {
     const worldmodel::Shape shape = o.shape.shape();
     bool cabinet = false;
-    if (out.cabinet) {
-      for (const auto& part : out.cabinet->parts) {
+    if (cabinet_model) {
+      for (const auto& part : cabinet_model->parts) {
         cabinet |=
             worldmodel::Overlaps(shape, worldmodel::Shape(part.box), params.cabinet_margin_m);
       }
     }
     if (cabinet) continue;
     if (o.top_height_m < params.min_object_top_m || o.top_height_m > params.max_object_top_m) {
-      out.notes.push_back("a cluster of " + std::to_string(o.indices.size()) +
-                          " points with its top " + std::to_string(o.top_height_m) +
-                          " m above the table is not a movable object");
+      notes.push_back("a cluster of " + std::to_string(o.indices.size()) + " points with its top " +
+                      std::to_string(o.top_height_m) +
+                      " m above the table is not a movable object");
       continue;
     }
     ObjectModel m;
@@ -326,8 +320,13 @@ SceneSegmentation SegmentScene(const worldmodel::PointCloud& stereo,
     m.points = o.indices.size();
     found.push_back({m, o.label});
   }
-  // Ids: keep a previous one when the object stayed put; number new ones back to front, then
-  // right to left.
+  return found;
+}
+
+// Ids: keep a previous one when the object stayed put; number new ones back to front, then
+// right to left. Sorts `found` in that order.
+void AssignIds(const std::vector<ObjectModel>& previous, const SceneSegmenterParams& params,
+               std::vector<Candidate>& found) {
   std::sort(found.begin(), found.end(), [](const Candidate& a, const Candidate& b) {
     const Eigen::Vector3d ca = a.model.box.center(), cb = b.model.box.center();
     if (std::abs(ca.x() - cb.x()) > 0.02) return ca.x() > cb.x();
@@ -357,6 +356,64 @@ SceneSegmentation SegmentScene(const worldmodel::PointCloud& stereo,
     c.model.id = "thing" + std::to_string(next);
     used.insert(c.model.id);
   }
+}
+
+double MsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+}  // namespace
+
+SceneSegmentation SegmentScene(const worldmodel::PointCloud& stereo,
+                               const worldmodel::PointCloud* laser,
+                               const SceneSegmenterParams& params,
+                               const std::vector<ObjectModel>& previous,
+                               const std::vector<Eigen::Vector3d>* points_base) {
+  const auto start = std::chrono::steady_clock::now();
+  SceneSegmentation out;
+  stereo.Validate();
+  if (laser) laser->Validate();
+  const SegmentationParams seg = RobotFrameParams(params);
+  seg.Validate();
+  params.cabinet.Validate();
+
+  SurfaceSamples samples = SampleSurface(stereo, seg.sampling);
+  const std::vector<std::uint8_t> all_valid = samples.valid;  // restored after the plane search
+  if (std::none_of(samples.valid.begin(), samples.valid.end(), [](std::uint8_t v) { return v; })) {
+    out.status = SegmentationStatus::kNoValidPoints;
+    out.notes.push_back("no table in view: the stereo cloud has no valid points");
+    return out;
+  }
+  const std::vector<PlaneFound> candidates =
+      FindHorizontalPlanes(stereo, seg, params, samples, out.planes);
+  const Table* table = ChooseTable(candidates, params);
+  std::optional<Table> joined;
+  if (table) {
+    joined = JoinLevelPlanes(candidates, *table, params);
+    table = &*joined;
+  }
+  if (!table) {
+    out.status = SegmentationStatus::kNoTable;
+    out.notes.push_back("no table in view: no horizontal plane " +
+                        std::to_string(params.min_table_height_m) + "-" +
+                        std::to_string(params.max_table_height_m) + " m above the floor");
+    out.elapsed_ms = MsSince(start);
+    return out;
+  }
+  out.status = SegmentationStatus::kOk;
+  out.table = MakeTableModel(*table, laser, params);
+
+  samples.valid = all_valid;
+  const SegmentationResult objects = SegmentOnTable(stereo, samples, *table, seg);
+
+  std::vector<Eigen::Vector3d> pts;
+  if (!points_base) pts = PointsInBase(stereo, laser);
+  out.cabinet = BuildCabinet(*out.table, points_base ? *points_base : pts, params.cabinet);
+  if (!out.cabinet) out.notes.push_back("no cabinet: nothing stands above the table");
+
+  std::vector<Candidate> found = MovableObjects(objects, out.cabinet, params, out.notes);
+  AssignIds(previous, params, found);
   std::map<std::uint32_t, std::uint32_t> new_label;  // segmenter label -> stereo label
   for (std::size_t k = 0; k < found.size(); ++k) {
     new_label[found[k].label] = kFirstObjectLabel + static_cast<std::uint32_t>(k);
@@ -378,8 +435,7 @@ SceneSegmentation SegmentScene(const worldmodel::PointCloud& stereo,
                   100 * params.min_object_top_m, 100 * params.max_object_top_m);
     out.notes.push_back(what);
   }
-  out.elapsed_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  out.elapsed_ms = MsSince(start);
   return out;
 }
 

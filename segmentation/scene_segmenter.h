@@ -22,27 +22,31 @@ struct SceneSegmenterParams {
   int max_planes = 4;
   /// Among the planes in the height band the table is the largest, or the lowest with at least
   /// this share of the largest one's points that lies more than max_object_top_m below it: a
-  /// shelf stands above the table it is on, however large it looks.
+  /// shelf stands above the table it is on, however large it looks
+  /// (PerceptionTest.TheShelfIsNeverTheTableEvenWhenItIsTheLargestPlane); a patch just below the
+  /// table top is not the table (SceneSegmenterTest.APatchJustBelowTheTableTopIsNotTheTable).
   double min_table_share = 0.1;
   /// Planes in the band within this height of the table's are more of it (seen apart, a cabinet
-  /// wall between them): their hulls join the table's. Metres.
+  /// wall between them): their hulls join the table's, so that objects on every piece are found
+  /// (SceneSegmenterTest.AnObjectOnAPieceOfTheTableSeenApartIsFound). Metres.
   double level_plane_join_m = 0.008;
   /// Laser points within this distance of the table plane extend the table's extent.
   double table_band_m = 0.015;
   double table_thickness_m = 0.03;
   CabinetSpecParams cabinet;
-  bool build_cabinet = true;
   /// A movable object's top lies this high above its support (the original's 3-9 cm).
   double min_object_top_m = 0.03;
   double max_object_top_m = 0.09;
   /// Clusters within this distance of a cabinet part belong to the cabinet.
   double cabinet_margin_m = 0.015;
-  /// The camera-frame segmenter's appendage join (SegmentationParams::objects) is off here:
-  /// stereo strays float just above the table next to the objects, and would be joined to them.
+  /// The camera-frame segmenter's appendage join (SegmentationParams::objects.appendages) is off
+  /// here: stereo strays float just above the table next to the objects, and would be joined to
+  /// them.
   int appendage_max_points = 0;
-  /// Object points may lie this far outside the table's hull (SegmentationParams::objects'
+  /// Object points may lie this far outside the table's hull (SegmentationParams::objects.prism.
   /// hull_margin_m): an object dropped at the table's front edge hangs over it, and cut at the
-  /// edge it would be fitted too far back, its front left as stereo points in the grasp's way.
+  /// edge it would be fitted too far back, its front left as stereo points in the grasp's way
+  /// (SceneSegmenterTest.AnObjectHangingOverTheTableEdgeIsFittedWhereItStands).
   double object_overhang_m = 0.04;
   /// An object keeps a previous id when its centre moved at most this far and its shape kind is
   /// the same.
