@@ -29,7 +29,7 @@ find_package(PCL 1.12 REQUIRED COMPONENTS common io)
 find_package(Threads REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 
-# ROS 1 is optional (DESIGN.md section 2): drivers/ros and the live/sim-node commands.
+# ROS 1 is optional (docs/architecture.md, "Layers"): drivers/ros and the live/sim-node commands.
 include(drivers/ros/ros1.cmake)
 option(PICKPLACE_WITH_ROS "Build drivers/ros (rosbags, the live node)" ${PICKPLACE_ROS1_FOUND})
 if(PICKPLACE_WITH_ROS AND NOT PICKPLACE_ROS1_FOUND)
@@ -72,7 +72,7 @@ endif()
 # Where the shipped scenes and recordings live, for the app's defaults and for tests.
 set(PICKPLACE_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
-# Libraries in dependency order (DESIGN.md section 2): each folder only uses folders above it.
+# Libraries in dependency order (docs/architecture.md, "Layers"): each folder only uses folders above it.
 add_subdirectory(worldmodel)
 add_subdirectory(segmentation)
 add_subdirectory(pipeline)

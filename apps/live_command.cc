@@ -92,7 +92,7 @@ int RunLive(const std::vector<std::string>& args) {
   if (p.Has("max-replans")) {
     planning.profile.hpn.max_replans = static_cast<int>(p.GetUint("max-replans"));
   }
-  planning.profile.motion.move.seed = static_cast<unsigned>(p.GetUint("seed"));
+  planning.profile.domain.motion.move.seed = static_cast<unsigned>(p.GetUint("seed"));
   options.perception = planning.profile.runner.perception;
   options.tracker = planning.profile.runner.tracker;
   planning.time_scale = time_scale;

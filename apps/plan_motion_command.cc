@@ -230,12 +230,13 @@ void PrintMotion(const MotionRequest& q, const pm::ArmMotion& motion, const std:
 }  // namespace
 
 int RunPlanMotion(const std::vector<std::string>& args) {
-  ArgParser p("plan-motion",
-              "Plans one pick (move + approach + grasp + lift) or place (move + approach +\n"
-              "release + retreat) of an object in a scene, from the scene's arm configuration,\n"
-              "with the tiered suggestion of DESIGN.md section 6. The world model comes from\n"
-              "simulated clouds through the perception pipeline (or the scene's ground truth with\n"
-              "--truth). Writes motion.json and motion.png.");
+  ArgParser p(
+      "plan-motion",
+      "Plans one pick (move + approach + grasp + lift) or place (move + approach +\n"
+      "release + retreat) of an object in a scene, from the scene's arm configuration,\n"
+      "with the tiered suggestion of docs/architecture.md, \"Motion\". The world model comes from\n"
+      "simulated clouds through the perception pipeline (or the scene's ground truth with\n"
+      "--truth). Writes motion.json and motion.png.");
   p.AddOption("scene", "FILE", "the scene (YAML)", DefaultScenePath());
   p.AddOption("pick", "OBJECT", "plan a pick of this object");
   p.AddOption("place", "OBJECT", "plan a place of this object, as if held (with --region)");
@@ -296,7 +297,7 @@ int RunPlanMotion(const std::vector<std::string>& args) {
       if (!item.empty()) q.protect.insert(item);
     }
   }
-  q.params = profile.motion;
+  q.params = profile.domain.motion;
   q.profile = &profile;
   if (p.Has("planner")) q.params.move.planner = p.Get("planner");
   q.params.move.seed = static_cast<unsigned>(seed);

@@ -1,5 +1,5 @@
 # Google Benchmark programs, each comparing our code side by side with the tool a user would pick
-# instead (DESIGN.md section 8). More programs join this file as their libraries land.
+# instead (README.md, "Benchmarks"). More programs join this file as their libraries land.
 
 # geometry_bench: worldmodel's overlap and distance tests against FCL's.
 find_package(fcl REQUIRED)

@@ -69,10 +69,10 @@ struct ArmResult {
   pipeline::SensorFrame frame;  ///< a laser sweep and a stereo frame after the command
 };
 
-/// The robot as the executor reaches it (DESIGN.md section 2): sensing, pointing the head,
-/// running the right arm. Implemented by the simulated PR2 (drivers/sim) and the PR2 over ROS.
-/// Every call returns the sensor frame taken after it, which pipeline::Perception turns into the
-/// next world model. Frames are in base_link, units SI. Non-copyable.
+/// The robot as the executor reaches it (docs/architecture.md, "The loop"): sensing, pointing the
+/// head, running the right arm. Implemented by the simulated PR2 (drivers/sim) and the PR2 over
+/// ROS. Every call returns the sensor frame taken after it, which pipeline::Perception turns into
+/// the next world model. Frames are in base_link, units SI. Non-copyable.
 class Robot {
  public:
   virtual ~Robot() = default;

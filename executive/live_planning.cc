@@ -70,11 +70,10 @@ std::string PlanLiveGoal(drivers::ros1::LivePlanRequest& request,
   config.order = pp::GoalOrder::kAsWritten;
   config.regions_base = options.regions_base;
   config.runner = options.profile.runner;
-  config.motion = options.profile.motion;
   config.domain = options.profile.domain;
   config.hpn = options.profile.hpn;
-  config.motion.move.max_time_s *= options.time_scale;
-  config.motion.move.simplify_time_s *= options.time_scale;
+  config.domain.motion.move.max_time_s *= options.time_scale;
+  config.domain.motion.move.simplify_time_s *= options.time_scale;
   config.domain.motion_time_limit_s *= options.time_scale;
   if (!execute) config.hpn.max_replans = 0;
   std::unique_ptr<TaskSession> session;

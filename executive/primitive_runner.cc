@@ -7,6 +7,7 @@
 #include <ctime>
 #include <stdexcept>
 
+#include "planning/motion/path_contact.h"
 #include "planning/pickplace/domain_world.h"
 #include "worldmodel/robot/pr2_model.h"
 #include "worldmodel/shape.h"
@@ -108,15 +109,16 @@ std::optional<std::string> GateMotion(const pm::CollisionChecker& checker,
       while (free_from < seg.path.size() && !contacts_at(seg.path[free_from]).empty()) {
         ++free_from;
       }
-      for (std::size_t i = 0; i + 1 <= free_from && i + 1 < seg.path.size(); ++i) {
-        const int n = pm::DenseSteps(seg.path[i], seg.path[i + 1], resolution_m, reach);
-        for (int k = 1; k <= n; ++k) {
-          std::set<std::string> names = contacts_at(
-              pm::Interpolate(seg.path[i], seg.path[i + 1], static_cast<double>(k) / n));
-          for (const auto& s : at_start) names.erase(s);
-          if (!names.empty()) return refuse(names, i);
-        }
-      }
+      const pm::ArmPath head(
+          seg.path.begin(),
+          seg.path.begin() + static_cast<long>(std::min(free_from, seg.path.size() - 1)) + 1);
+      const auto touch = pm::FirstPathContact(head, {resolution_m, reach, false},
+                                              [&](const worldmodel::ArmJoints& at) {
+                                                std::set<std::string> names = contacts_at(at);
+                                                for (const auto& s : at_start) names.erase(s);
+                                                return names;
+                                              });
+      if (touch) return refuse(touch->hits, touch->at.segment);
       if (free_from >= seg.path.size()) return refuse(at_start, seg.path.size() - 1);
     }
     const pm::ArmPath rest(seg.path.begin() + static_cast<long>(free_from), seg.path.end());
@@ -126,13 +128,11 @@ std::optional<std::string> GateMotion(const pm::CollisionChecker& checker,
     const std::size_t i = bad < 0 ? 0 : static_cast<std::size_t>(bad);
     std::set<std::string> names;
     if (i + 1 < rest.size()) {
-      const int n = pm::DenseSteps(rest[i], rest[i + 1], 0.5 * resolution_m, reach);
-      for (int k = 0; k <= n; ++k) {
-        for (const auto& name :
-             contacts_at(pm::Interpolate(rest[i], rest[i + 1], static_cast<double>(k) / n))) {
-          names.insert(name);
-        }
-      }
+      pm::WalkPath({rest[i], rest[i + 1]}, {0.5 * resolution_m, reach, true},
+                   [&](const pm::PathStep& at) {
+                     for (const auto& name : contacts_at(at.q)) names.insert(name);
+                     return true;
+                   });
     } else {
       names = contacts_at(rest[i]);
     }

@@ -77,11 +77,11 @@ std::optional<std::string> GateMotion(const planning::motion::CollisionChecker& 
                                       const std::set<std::string>& movable, double resolution_m);
 
 /// Runs the pickplace domain's primitives on a drivers::Robot and re-perceives after each
-/// (DESIGN.md section 2: a Robot followed by Perception): ScanPrimitive scans, LookPrimitive
-/// points the head at the object's perceived centre, PickPrimitive and PlacePrimitive run the
-/// motion bound by SuggestPickMotion / SuggestPlaceMotion. Keeps what the robot knows of itself
-/// (the arm, the gripper, the object it holds and in what grasp); which object is which is the
-/// pipeline::ObjectTracker's, told what the robot picked, set down or let slip: an object set
+/// (docs/architecture.md, "The loop": a Robot followed by Perception): ScanPrimitive scans,
+/// LookPrimitive points the head at the object's perceived centre, PickPrimitive and PlacePrimitive
+/// run the motion bound by SuggestPickMotion / SuggestPlaceMotion. Keeps what the robot knows of
+/// itself (the arm, the gripper, the object it holds and in what grasp); which object is which is
+/// the pipeline::ObjectTracker's, told what the robot picked, set down or let slip: an object set
 /// down keeps its id where perception sees it anew, and objects out of the camera's view are
 /// remembered (the collision map is rebuilt with them). Never reads ground truth. Non-copyable;
 /// keeps a reference to the robot.

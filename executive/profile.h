@@ -21,7 +21,7 @@ namespace pickplace::executive {
 struct Profile {
   /// Perception (crop, thinning, segmentation, the collision map) and object identity.
   PrimitiveRunnerParams runner;
-  planning::motion::PickPlaceParams motion;
+  /// The domain, its motions included (domain.motion: the YAML group `motion`).
   planning::pickplace::DomainParams domain;
   planning::hpn::HpnParams hpn;
   /// Where the overrides came from ("" for the compiled defaults).

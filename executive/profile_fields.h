@@ -77,7 +77,6 @@ void Visit(V& v, segmentation::CabinetSpecParams& p) {
   v("has_back", p.has_back);
   v("rightmost_quantile", p.rightmost_quantile);
   v("wall_evidence_height_m", p.wall_evidence_height_m);
-  v("fit_to_points", p.fit_to_points);
   v("fit_window_m", p.fit_window_m);
   v("wall_search_m", p.wall_search_m);
   v("min_fit_points", p.min_fit_points);
@@ -85,31 +84,44 @@ void Visit(V& v, segmentation::CabinetSpecParams& p) {
 
 template <class V>
 void Visit(V& v, segmentation::ObjectSegmenterParams& p) {
-  v("max_height_m", p.max_height_m);
-  v("hull_margin_m", p.hull_margin_m);
-  v("band_min_tilt_rad", p.band_min_tilt_rad);
-  v("cell_size", p.cell_size);
-  v("cell_size_m", p.cell_size_m);
-  v("piece_max_normal_angle_rad", p.piece_max_normal_angle_rad);
-  v("concavity_tolerance_rad", p.concavity_tolerance_rad);
-  v("min_concave_radius_m", p.min_concave_radius_m);
-  v("sanity_criterion", p.sanity_criterion);
-  v("min_segment_points", p.min_segment_points);
-  v("min_object_points", p.min_object_points);
-  v("min_object_height_m", p.min_object_height_m);
-  v("merge_occluded", p.merge_occluded);
-  v("min_colour_similarity", p.min_colour_similarity);
-  v("max_union_rms_ratio", p.max_union_rms_ratio);
-  v("union_rms_slack_m", p.union_rms_slack_m);
-  v("max_union_normal_angle_rad", p.max_union_normal_angle_rad);
-  v("occluder_margin_m", p.occluder_margin_m);
-  v("max_gap_fraction", p.max_gap_fraction);
-  v("join_containers", p.join_containers);
-  v("container_max_radius_m", p.container_max_radius_m);
-  v("max_container_offset", p.max_container_offset);
-  v("appendage_max_points", p.appendage_max_points);
-  v("appendage_max_fraction", p.appendage_max_fraction);
-  v("appendage_max_gap_m", p.appendage_max_gap_m);
+  v.Group("prism", [&] {
+    v("max_height_m", p.prism.max_height_m);
+    v("hull_margin_m", p.prism.hull_margin_m);
+    v("band_min_tilt_rad", p.prism.band_min_tilt_rad);
+  });
+  v.Group("pieces", [&] {
+    v("cell_size", p.pieces.cell_size);
+    v("cell_size_m", p.pieces.cell_size_m);
+    v("max_normal_angle_rad", p.pieces.max_normal_angle_rad);
+  });
+  v.Group("convexity", [&] {
+    v("concavity_tolerance_rad", p.convexity.concavity_tolerance_rad);
+    v("min_concave_radius_m", p.convexity.min_concave_radius_m);
+    v("min_segment_points", p.convexity.min_segment_points);
+  });
+  v.Group("occlusion", [&] {
+    v("enabled", p.occlusion.enabled);
+    v("min_colour_similarity", p.occlusion.min_colour_similarity);
+    v("max_union_rms_ratio", p.occlusion.max_union_rms_ratio);
+    v("union_rms_slack_m", p.occlusion.union_rms_slack_m);
+    v("max_union_normal_angle_rad", p.occlusion.max_union_normal_angle_rad);
+    v("occluder_margin_m", p.occlusion.occluder_margin_m);
+    v("max_gap_fraction", p.occlusion.max_gap_fraction);
+  });
+  v.Group("containers", [&] {
+    v("enabled", p.containers.enabled);
+    v("max_radius_m", p.containers.max_radius_m);
+    v("max_offset", p.containers.max_offset);
+  });
+  v.Group("appendages", [&] {
+    v("max_points", p.appendages.max_points);
+    v("max_fraction", p.appendages.max_fraction);
+    v("max_gap_m", p.appendages.max_gap_m);
+  });
+  v.Group("filter", [&] {
+    v("min_points", p.filter.min_points);
+    v("min_height_m", p.filter.min_height_m);
+  });
 }
 
 template <class V>
@@ -127,12 +139,12 @@ void Visit(V& v, segmentation::SceneSegmenterParams& p) {
   v("table_band_m", p.table_band_m);
   v("table_thickness_m", p.table_thickness_m);
   v.Group("cabinet", [&] { Visit(v, p.cabinet); });
-  v("build_cabinet", p.build_cabinet);
   v("min_object_top_m", p.min_object_top_m);
   v("max_object_top_m", p.max_object_top_m);
   v("cabinet_margin_m", p.cabinet_margin_m);
   v("appendage_max_points", p.appendage_max_points);
   v("object_overhang_m", p.object_overhang_m);
+  v("id_match_distance_m", p.id_match_distance_m);
 }
 
 template <class V>
@@ -321,7 +333,7 @@ template <class V>
 void VisitProfile(V& v, Profile& p) {
   v.Group("perception", [&] { Visit(v, p.runner.perception); });
   v.Group("runner", [&] { Visit(v, p.runner); });
-  v.Group("motion", [&] { Visit(v, p.motion); });
+  v.Group("motion", [&] { Visit(v, p.domain.motion); });
   v.Group("domain", [&] { Visit(v, p.domain); });
   v.Group("hpn", [&] { Visit(v, p.hpn); });
 }

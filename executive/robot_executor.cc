@@ -11,7 +11,8 @@ RobotExecutor::RobotExecutor(drivers::Robot& robot, std::vector<worldmodel::Regi
                              planning::motion::PickPlaceParams motion_params)
     : runner_(robot, std::move(runner_params)),
       regions_(std::move(regions_base)),
-      motion_params_(std::move(motion_params)) {}
+      motion_params_(
+          std::make_shared<const planning::motion::PickPlaceParams>(std::move(motion_params))) {}
 
 void RobotExecutor::MakeWorld(worldmodel::WorldModel model, pp::Knowledge knowledge) {
   pp::RobotKnowledge robot{runner_.arm(), runner_.head_pan(), runner_.head_tilt(),

@@ -12,10 +12,10 @@
 
 namespace pickplace::executive {
 
-/// The HPN engine's executor for the pickplace domain (DESIGN.md section 2): a primitive goes to
-/// a drivers::Robot (simulated or the PR2) and the perception pipeline (PrimitiveRunner), and
-/// comes back as a new PickPlaceWorld: the perceived world model, the regions (base_link), the
-/// robot's joints and held object, the knowledge after the primitive
+/// The HPN engine's executor for the pickplace domain (docs/architecture.md, "The loop"): a
+/// primitive goes to a drivers::Robot (simulated or the PR2) and the perception pipeline
+/// (PrimitiveRunner), and comes back as a new PickPlaceWorld: the perceived world model, the
+/// regions (base_link), the robot's joints and held object, the knowledge after the primitive
 /// (planning::pickplace::AfterPrimitive) and the revision one higher. Lives in apps/ because it
 /// wires drivers/ to planning/pickplace/ (drivers/ knows no domain). Non-copyable; keeps a
 /// reference to the robot.
@@ -58,7 +58,7 @@ class RobotExecutor : public planning::hpn::Executor {
   std::size_t swept_overlaps_cached() const;
 
   /// The parameters of the pick and place motions the domain plans on this executor's worlds.
-  const planning::motion::PickPlaceParams& motion_params() const { return motion_params_; }
+  const planning::motion::PickPlaceParams& motion_params() const { return *motion_params_; }
 
   PrimitiveRunner& runner() { return runner_; }
   const PrimitiveRunner& runner() const { return runner_; }
@@ -68,7 +68,8 @@ class RobotExecutor : public planning::hpn::Executor {
 
   PrimitiveRunner runner_;
   std::vector<worldmodel::Region> regions_;
-  planning::motion::PickPlaceParams motion_params_;
+  /// Shared by every world revision.
+  std::shared_ptr<const planning::motion::PickPlaceParams> motion_params_;
   std::unique_ptr<planning::pickplace::PickPlaceWorld> world_;
   std::uint64_t revision_ = 0;
   std::size_t swept_computed_ = 0, swept_cached_ = 0;  ///< of the revisions before world_

@@ -24,6 +24,7 @@
 #include "planning/hpn/hpn.h"
 #include "planning/hpn/plan_tree.h"
 #include "planning/motion/collision_checker.h"
+#include "planning/motion/path_contact.h"
 #include "planning/pickplace/domain.h"
 #include "planning/pickplace/goal_parser.h"
 #include "worldmodel/pose.h"
@@ -60,9 +61,8 @@ TaskSessionConfig SessionConfig(const TaskConfig& cfg,
   s.order = ParseOrder(cfg.order);
   s.regions_base = regions;
   s.runner = cfg.profile.runner;
-  s.motion = cfg.profile.motion;
-  s.motion.move.seed = static_cast<unsigned>(cfg.seed);
   s.domain = cfg.profile.domain;
+  s.domain.motion.move.seed = static_cast<unsigned>(cfg.seed);
   s.hpn = cfg.profile.hpn;
   return s;
 }
@@ -146,15 +146,17 @@ void SimulatedTask::InstallMotionFault() {
       if (o.movable) movable.insert(o.id);
     }
     auto truly_in_fixed = [this](const worldmodel::ArmJoints& a, const worldmodel::ArmJoints& b) {
-      const int n = pm::DenseSteps(a, b, 0.01, 0.3);
-      for (int k = 1; k <= n; ++k) {
-        for (const auto& c : sim_.ContactsAt(pm::Interpolate(a, b, static_cast<double>(k) / n))) {
-          const worldmodel::SceneObject* o = sim_.truth().FindObject(c.hit);
-          if (c.hit == "floor" || c.hit == "robot_body" || (o && o->movable)) continue;
-          if (c.depth_m >= 0.01) return true;  // through it, not grazing it
-        }
-      }
-      return false;
+      return pm::FirstContactStep(
+                 {a, b}, {0.01, 0.3, false},
+                 [this](const worldmodel::ArmJoints& q) {
+                   for (const auto& c : sim_.ContactsAt(q)) {
+                     const worldmodel::SceneObject* o = sim_.truth().FindObject(c.hit);
+                     if (c.hit == "floor" || c.hit == "robot_body" || (o && o->movable)) continue;
+                     if (c.depth_m >= 0.01) return true;  // through it, not grazing it
+                   }
+                   return false;
+                 })
+          .has_value();
     };
     const auto what =
         RouteThroughFixedSolid(executor.world().planner().checker(), executor.runner().arm(),

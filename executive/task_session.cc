@@ -12,7 +12,7 @@ TaskSession::TaskSession(drivers::Robot& robot, TaskSessionConfig config)
       fluents_(pp::ParseGoalFluents(config_.goal_text)),
       goal_(fluents_),
       executor_(std::make_unique<RobotExecutor>(robot, config_.regions_base, config_.runner,
-                                                config_.motion)) {
+                                                config_.domain.motion)) {
   config_.domain.placement_order = pp::PlacementOrder(fluents_, config_.order);
   domain_ = pp::MakePickPlaceDomain(config_.domain, &domain_stats_);
   planner_ = std::make_unique<hpn::Hpn>(domain_, config_.hpn);

@@ -28,8 +28,8 @@ struct TaskSessionConfig {
   /// The named regions goals refer to, in base_link (worldmodel::RegionsInBase of a scene).
   std::vector<worldmodel::Region> regions_base;
   PrimitiveRunnerParams runner;
-  planning::motion::PickPlaceParams motion;
-  /// The domain's parameters; the session sets their placement order from `order`.
+  /// The domain's parameters (its motions' too, DomainParams::motion); the session sets their
+  /// placement order from `order`.
   planning::pickplace::DomainParams domain;
   planning::hpn::HpnParams hpn;
 };

@@ -51,11 +51,11 @@ struct PerceptionResult {
 };
 
 /// The perception pipeline: crop -> filter -> segmentation -> collision map, in one call
-/// (DESIGN.md section 2). Keeps the last frame's objects, so that an object that stays put keeps
-/// its id (a frame-to-frame label: SegmentScene's `previous`), and the last laser sweep so that a
-/// stereo-only frame still has a laser layer. Which object is which across views, picks and places
-/// (object permanence) is not decided here but by pipeline::ObjectTracker, which takes these
-/// labels only as the names of new objects. Non-copyable.
+/// (docs/architecture.md, "The loop"). Keeps the last frame's objects, so that an object that stays
+/// put keeps its id (a frame-to-frame label: SegmentScene's `previous`), and the last laser sweep
+/// so that a stereo-only frame still has a laser layer. Which object is which across views, picks
+/// and places (object permanence) is not decided here but by pipeline::ObjectTracker, which takes
+/// these labels only as the names of new objects. Non-copyable.
 class Perception {
  public:
   explicit Perception(PerceptionParams params = {});

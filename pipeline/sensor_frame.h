@@ -22,9 +22,9 @@ struct JointState {
   }
 };
 
-/// Everything one perception update consumes (DESIGN.md section 2): a narrow-stereo cloud and,
-/// when a sweep finished, an assembled tilting-laser cloud, each in its sensor frame with the
-/// sensor pose in base_link; the joint state; the time.
+/// Everything one perception update consumes (docs/architecture.md, "The loop"): a narrow-stereo
+/// cloud and, when a sweep finished, an assembled tilting-laser cloud, each in its sensor frame
+/// with the sensor pose in base_link; the joint state; the time.
 struct SensorFrame {
   worldmodel::PointCloud stereo;
   std::optional<worldmodel::PointCloud> laser;

@@ -1,5 +1,5 @@
 # segmentation: table finding, object segmentation and per-point labelling of real clouds
-# (DESIGN.md section 4). PCL stays private: our headers expose only worldmodel types.
+# (docs/architecture.md, "Perception"). PCL stays private: our headers expose only worldmodel types.
 find_package(PCL 1.12 REQUIRED COMPONENTS common kdtree)
 add_library(pickplace_segmentation
   cabinet_builder.cc

@@ -10,9 +10,9 @@
 
 namespace pickplace::segmentation {
 
-/// Robot-frame segmentation of the cabinet world (DESIGN.md section 4): which plane is the table
-/// (never the cabinet's shelf), the table's extent (stereo and laser), the cabinet by the world
-/// specification refined by the points, and the movable objects.
+/// Robot-frame segmentation of the cabinet world (docs/architecture.md, "Perception"): which plane
+/// is the table (never the cabinet's shelf), the table's extent (stereo and laser), the cabinet by
+/// the world specification refined by the points, and the movable objects.
 struct SceneSegmenterParams {
   SegmentationParams segmentation;  ///< frame and up are set to base_link and +z
   /// A table top lies this high above the floor (base_link z + 0.051), metres.

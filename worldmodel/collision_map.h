@@ -13,7 +13,8 @@
 
 namespace pickplace::worldmodel {
 
-/// The three layers of the original robot's collision map (DESIGN.md section 3).
+/// The three layers of the original robot's collision map (docs/architecture.md, "The three-layer
+/// collision map").
 enum class CollisionLayer : std::uint8_t {
   kKnownObjects = 1,  ///< the table, the cabinet parts, every detected object
   kStereoPoints = 2,  ///< narrow-stereo points that belong to no known object (voxelised)
@@ -64,7 +65,8 @@ struct CollisionMapParams {
   double laser_free_max_range_m = 1.5;
 };
 
-/// Named exceptions to collision queries, the explicit rules of DESIGN.md section 3.
+/// Named exceptions to collision queries, the explicit rules of docs/architecture.md, "The
+/// three-layer collision map".
 struct CollisionExceptions {
   /// Known objects ignored by id (e.g. the object being grasped: fingers may touch it).
   std::set<std::string> ignore_objects;

@@ -15,7 +15,8 @@
 
 namespace pickplace::worldmodel {
 
-/// What perception knows of the world, in base_link: the planner's input (DESIGN.md section 2).
+/// What perception knows of the world, in base_link: the planner's input (docs/architecture.md,
+/// "The loop").
 
 /// The table: its top surface and where it ends.
 struct TableModel {

@@ -1,4 +1,4 @@
-# The swap task (DESIGN.md section 5): the soup can (thing0) stands at the back of the cabinet's
+# The swap task (docs/architecture.md, "The planner and the domain"): the soup can (thing0) stands at the back of the cabinet's
 # bottom compartment, the blue box (thing1) in front of it, blocking the way in. The goal swaps
 # them: the box to loc_back, the can to loc_front.
 #

@@ -101,9 +101,9 @@ struct SimulatedMoment {
   const std::optional<std::string>& held;  ///< the true id of the held object
 };
 
-/// The simulated PR2 executing primitives (DESIGN.md section 2, issue 5): it runs the right
-/// arm along joint paths, checks every motion densely against the true scene (the unpadded arm
-/// spheres and the held object against the table, cabinet and every object, the floor, and the
+/// The simulated PR2 executing primitives (issue 5; docs/architecture.md, "The loop"): it runs the
+/// right arm along joint paths, checks every motion densely against the true scene (the unpadded
+/// arm spheres and the held object against the table, cabinet and every object, the floor, and the
 /// robot's own body boxes) and reports each collision with what was hit; closing the gripper on
 /// an object attaches it at its true relative pose (centred between the pads), opening it
 /// releases the object, which settles upright on the support below with a small seeded random

@@ -13,9 +13,9 @@ struct ExecutionResult {
   std::string message;  ///< why not, or anything worth reporting
 };
 
-/// The engine's only way to the world (DESIGN.md section 2): execute a primitive, then hand back
-/// the re-perceived world. apps/ wires it to a drivers::Robot followed by pipeline::Perception.
-/// The executor owns the current world.
+/// The engine's only way to the world (docs/architecture.md, "The loop"): execute a primitive, then
+/// hand back the re-perceived world. apps/ wires it to a drivers::Robot followed by
+/// pipeline::Perception. The executor owns the current world.
 class Executor {
  public:
   virtual ~Executor() = default;

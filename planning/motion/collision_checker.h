@@ -26,11 +26,11 @@ struct RobotState {
   std::optional<HeldObject> held;
 };
 
-/// Which rules apply to a query (DESIGN.md section 3): one set for the arm and gripper (e.g. the
-/// fingers may touch the object being grasped), one for the held object (it may touch the support
-/// surface it is set on and ignore stray stereo points). The held object's id is always ignored
-/// in layer 1, for the held object and for the arm alike: the map's copy of the object in the hand
-/// is the object itself.
+/// Which rules apply to a query (docs/architecture.md, "The three-layer collision map"): one set
+/// for the arm and gripper (e.g. the fingers may touch the object being grasped), one for the held
+/// object (it may touch the support surface it is set on and ignore stray stereo points). The held
+/// object's id is always ignored in layer 1, for the held object and for the arm alike: the map's
+/// copy of the object in the hand is the object itself.
 struct CollisionQuery {
   worldmodel::CollisionExceptions arm;
   worldmodel::CollisionExceptions held;

@@ -157,9 +157,10 @@ void PickPlacePlanner::GraspQueries(const worldmodel::ObjectModel& object,
                                     const CollisionQuery& move_q,
                                     const std::set<std::string>& ignore, CollisionQuery* grasp_q,
                                     CollisionQuery* lift_q) const {
-  // Fingers may touch the object being grasped (DESIGN.md section 3), and the stray stereo points
-  // just above the surface it stands on (they work down there; the surface itself still
-  // collides); the lifted object may leave its support surface and ignores stray stereo points.
+  // Fingers may touch the object being grasped (docs/architecture.md, "The three-layer collision
+  // map"), and the stray stereo points just above the surface it stands on (they work down there;
+  // the surface itself still collides); the lifted object may leave its support surface and ignores
+  // stray stereo points.
   const std::string support = object.support.empty() ? std::string("table") : object.support;
   *grasp_q = move_q;
   grasp_q->arm.ignore_objects = With(ignore, object.id);
@@ -635,7 +636,8 @@ std::vector<Eigen::Isometry3d> PickPlacePlanner::SuggestPlacements(
   const Eigen::Vector3d he = r.half_extents();
   const double step = params_.placement_step_m;
   // Candidate centres on a grid over the region's footprint, nearest the centre first; "in"
-  // means overlaps (DESIGN.md section 5), so a centre inside the footprint is in.
+  // means overlaps (docs/architecture.md, "The planner and the domain"), so a centre inside the
+  // footprint is in.
   std::vector<Eigen::Vector2d> uv;
   const int nx = static_cast<int>(std::floor(he.x() / step)),
             ny = static_cast<int>(std::floor(he.y() / step));

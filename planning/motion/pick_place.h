@@ -65,7 +65,7 @@ struct PickPlaceParams {
   double reach_turn_min_rad = 0.6;
 };
 
-/// Which objects a suggested motion may pass through (DESIGN.md section 6).
+/// Which objects a suggested motion may pass through (docs/architecture.md, "Motion").
 enum class SuggestionTier {
   kCollisionFree = 1,        ///< collides with nothing
   kUnprotectedMovables = 2,  ///< only with movable objects the caller does not protect

@@ -10,7 +10,8 @@
 
 namespace pickplace::planning::motion {
 
-/// The approach direction of DESIGN.md section 6 in base_link: forward and down, 0.8x - 0.6z.
+/// The approach direction of docs/architecture.md, "Motion", in base_link: forward and down, 0.8x -
+/// 0.6z.
 Eigen::Vector3d ApproachDirection();
 /// Lift and retreat: back and up, -0.8x + 0.6z.
 Eigen::Vector3d RetreatDirection();

@@ -19,8 +19,8 @@ struct SweptOverlaps {
   std::vector<std::string> regions;
 };
 
-/// Trajectory validity for the planner's ClearX(motion) fluents (DESIGN.md section 6): which
-/// known objects and regions a motion sweeps through. The swept volume is sampled densely (no
+/// Trajectory validity for the planner's ClearX(motion) fluents (docs/architecture.md, "Motion"):
+/// which known objects and regions a motion sweeps through. The swept volume is sampled densely (no
 /// point of the robot moves more than `resolution_m` between samples) with the padded collision
 /// spheres and the held object, so it is conservative. Results are cached per motion and world
 /// revision; Reset(revision) clears the cache when a primitive changes the world.

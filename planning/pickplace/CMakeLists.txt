@@ -1,4 +1,4 @@
-# planning/pickplace: the pickplace domain for the HPN engine (DESIGN.md section 5): its world
+# planning/pickplace: the pickplace domain for the HPN engine (docs/architecture.md, "The planner and the domain"): its world
 # state, fluents, nine operators, suggestors (grasps, pick and place motions, parking spaces) and
 # the goal parser.
 add_library(pickplace_domain

@@ -1,10 +1,10 @@
 #pragma once
 
-// The pickplace domain for the HPN engine (DESIGN.md section 5): nine operators (Scan, LookAt,
-// ConfirmPosition, PlaceK, Place, Pick, Clear, Remove, Ungrasp; operators.h) with their results,
-// side effects, primitives, suggestors (SuggestGrasps, SuggestPickMotion, SuggestPlaceMotion,
-// SuggestParkingSpace; suggestors.h) and preconditions by abstraction level. planning/README.md,
-// "The pickplace domain", maps the table row by row.
+// The pickplace domain for the HPN engine (docs/architecture.md, "The planner and the domain"):
+// nine operators (Scan, LookAt, ConfirmPosition, PlaceK, Place, Pick, Clear, Remove, Ungrasp;
+// operators.h) with their results, side effects, primitives, suggestors (SuggestGrasps,
+// SuggestPickMotion, SuggestPlaceMotion, SuggestParkingSpace; suggestors.h) and preconditions by
+// abstraction level. planning/README.md, "The pickplace domain", maps the table row by row.
 
 #include <set>
 #include <string>
@@ -37,8 +37,8 @@ struct OperatorCosts {
 
 /// Parameters of the domain; printed in reports.
 struct DomainParams {
-  /// In(X, R) as containment instead of overlap (DESIGN.md section 5: "in" means overlaps, as in
-  /// the original; containment is the option).
+  /// In(X, R) as containment instead of overlap (docs/architecture.md, "The planner and the
+  /// domain": "in" means overlaps, as in the original; containment is the option).
   bool strict_in = false;
   /// The goal order switch (planning/README.md): objects in the order they should reach their
   /// goal regions. A Place of X into a goal region costs `order_penalty` more when the goal it is
@@ -56,6 +56,10 @@ struct DomainParams {
   /// OperatorsTest.ProtectedZonesAreTheGoalsAndTheWorldsGoalRegions).
   bool parking_avoids_goal_regions = true;
   ParkingParams parking;
+  /// The pick and place motions the suggestors plan (grasps, IK, straight lines, OMPL moves, the
+  /// checker's padding). The executor hands one shared copy to every world revision it makes
+  /// (PickPlaceWorld::motion_params), where the suggestors read it.
+  motion::PickPlaceParams motion;
   /// Place into a goal region asks for HoldingFor(X, R) (a grasp X can be set down in R from)
   /// rather than Holding(X), so that an object held in a grasp that cannot be placed there is put
   /// down and picked again with another grasp instead of the same Place being replanned

@@ -38,16 +38,25 @@ Knowledge AfterPrimitive(const Knowledge& before, const hpn::Primitive& primitiv
   return after;
 }
 
+namespace {
+
+std::shared_ptr<const motion::PickPlaceParams> DefaultMotionParams() {
+  static const auto defaults = std::make_shared<const motion::PickPlaceParams>();
+  return defaults;
+}
+
+}  // namespace
+
 PickPlaceWorld::PickPlaceWorld(worldmodel::WorldModel model,
                                std::vector<worldmodel::Region> regions, RobotKnowledge robot,
                                Knowledge knowledge, std::uint64_t revision,
-                               motion::PickPlaceParams motion_params)
+                               std::shared_ptr<const motion::PickPlaceParams> motion_params)
     : model_(std::move(model)),
       regions_(std::move(regions)),
       robot_(std::move(robot)),
       knowledge_(std::move(knowledge)),
       revision_(revision),
-      motion_params_(std::move(motion_params)) {}
+      motion_params_(motion_params ? std::move(motion_params) : DefaultMotionParams()) {}
 
 PickPlaceWorld::~PickPlaceWorld() = default;
 
@@ -59,15 +68,15 @@ const worldmodel::Region* PickPlaceWorld::FindRegion(const std::string& name) co
 }
 
 const motion::PickPlacePlanner& PickPlaceWorld::planner() const {
-  if (!planner_) planner_ = std::make_unique<motion::PickPlacePlanner>(model_, motion_params_);
+  if (!planner_) planner_ = std::make_unique<motion::PickPlacePlanner>(model_, *motion_params_);
   return *planner_;
 }
 
 motion::TrajectoryValidity& PickPlaceWorld::validity() const {
   if (!validity_) {
     validity_ = std::make_unique<motion::TrajectoryValidity>(
-        model_.collision_map, revision_, motion_params_.checker.robot,
-        motion_params_.move.check_resolution_m);
+        model_.collision_map, revision_, motion_params_->checker.robot,
+        motion_params_->move.check_resolution_m);
   }
   return *validity_;
 }

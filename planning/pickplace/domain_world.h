@@ -52,7 +52,8 @@ struct RobotKnowledge {
   std::optional<Eigen::Isometry3d> X_base_picked_from;
 };
 
-/// What the robot knows it has seen, for the knowledge fluents of DESIGN.md section 5.
+/// What the robot knows it has seen, for the knowledge fluents of docs/architecture.md, "The
+/// planner and the domain".
 struct Knowledge {
   bool scanned = false;                   ///< ScannedTable
   std::set<std::string> looked_at;        ///< LookedAt(X): confirmed by a look since it last moved
@@ -68,11 +69,13 @@ Knowledge AfterPrimitive(const Knowledge& before, const hpn::Primitive& primitiv
 /// (in base_link), the robot's own state and its knowledge, with a revision number that changes
 /// whenever a primitive ran. Owns a motion planner and trajectory-validity cache for this
 /// revision, built on first use (they are expensive and a world revision is read many times).
+/// The motion parameters (DomainParams::motion) are shared by every revision, not copied into
+/// each: null means the defaults.
 class PickPlaceWorld : public hpn::World {
  public:
   PickPlaceWorld(worldmodel::WorldModel model, std::vector<worldmodel::Region> regions,
                  RobotKnowledge robot, Knowledge knowledge, std::uint64_t revision,
-                 motion::PickPlaceParams motion_params = {});
+                 std::shared_ptr<const motion::PickPlaceParams> motion_params = nullptr);
   ~PickPlaceWorld() override;
   PickPlaceWorld(const PickPlaceWorld&) = delete;
   PickPlaceWorld& operator=(const PickPlaceWorld&) = delete;
@@ -84,7 +87,7 @@ class PickPlaceWorld : public hpn::World {
   const RobotKnowledge& robot() const { return robot_; }
   const Knowledge& knowledge() const { return knowledge_; }
   std::uint64_t revision() const { return revision_; }
-  const motion::PickPlaceParams& motion_params() const { return motion_params_; }
+  const motion::PickPlaceParams& motion_params() const { return *motion_params_; }
 
   /// The motion planner for this revision (built on first call).
   const motion::PickPlacePlanner& planner() const;
@@ -114,7 +117,7 @@ class PickPlaceWorld : public hpn::World {
   RobotKnowledge robot_;
   Knowledge knowledge_;
   std::uint64_t revision_;
-  motion::PickPlaceParams motion_params_;
+  std::shared_ptr<const motion::PickPlaceParams> motion_params_;
   mutable std::unique_ptr<motion::PickPlacePlanner> planner_;
   mutable std::unique_ptr<motion::TrajectoryValidity> validity_;
   mutable std::unordered_map<std::string, std::any> suggestions_;

@@ -1,9 +1,9 @@
 #pragma once
 
-// The fluents of the pickplace domain (DESIGN.md section 5): ScannedTable, LookingAt(X),
-// LookedAt(X), In(X, R), KIn(X, R), Holding(X | Nothing), ClearX(R, {exceptions}), Overlaps(X, R),
-// and ArmAtStartOf(M), the monitor's check that a motion starts where the arm is. Holds() reads a
-// PickPlaceWorld.
+// The fluents of the pickplace domain (docs/architecture.md, "The planner and the domain"):
+// ScannedTable, LookingAt(X), LookedAt(X), In(X, R), KIn(X, R), Holding(X | Nothing), ClearX(R,
+// {exceptions}), Overlaps(X, R), and ArmAtStartOf(M), the monitor's check that a motion starts
+// where the arm is. Holds() reads a PickPlaceWorld.
 //
 // Conventions, as in the original system: "in" means overlaps (strict containment is an option);
 // only movable objects count for ClearX; the held object is in no region and overlaps nothing (it
@@ -266,7 +266,8 @@ class ClearXFluent : public hpn::FluentBase {
 /// ArmAtStartOf(M): the arm is where motion M starts, holding what M expects. The deepest level of
 /// Pick, Place and Ungrasp requires it and no operator achieves it: a motion planned before other
 /// steps moved the arm makes the execution monitor replan, and the replan suggests the motion
-/// again from where the arm is (DESIGN.md section 6: a motion always starts where the arm is).
+/// again from where the arm is (docs/architecture.md, "Motion": a motion always starts where the
+/// arm is).
 class ArmAtStartOfFluent : public hpn::FluentBase {
  public:
   explicit ArmAtStartOfFluent(std::shared_ptr<const MotionVolume> motion);

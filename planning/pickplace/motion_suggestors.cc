@@ -78,14 +78,15 @@ motion::ArmMotion Memoised(Context& ctx, const PickPlaceWorld& world, const std:
   return m;
 }
 
-// Where a motion can start (DESIGN.md section 6: a motion always starts where the arm is). As
-// the arm is; or, when its fingers still touch objects it has just released (a place's retreat
-// cut short under a shelf ends within the collision padding of the object it set down), after a
-// short departure along which the fingers may touch those objects (the grasp rule of DESIGN.md
-// section 3, reversed): a straight line back and up (the retreat direction) or straight back, to
-// the first configuration that touches nothing; failing both, the smallest joint step that frees
-// the arm. Stereo and laser cells the arm is in do not stop it leaving; a fixed object (a shelf
-// refitted by the latest perception) only when the arm is free after at most 3 cm straight back.
+// Where a motion can start (docs/architecture.md, "Motion": a motion always starts where the arm
+// is). As the arm is; or, when its fingers still touch objects it has just released (a place's
+// retreat cut short under a shelf ends within the collision padding of the object it set down),
+// after a short departure along which the fingers may touch those objects (the grasp rule of
+// docs/architecture.md, "The three-layer collision map", reversed): a straight line back and up
+// (the retreat direction) or straight back, to the first configuration that touches nothing;
+// failing both, the smallest joint step that frees the arm. Stereo and laser cells the arm is in do
+// not stop it leaving; a fixed object (a shelf refitted by the latest perception) only when the arm
+// is free after at most 3 cm straight back.
 struct MotionStart {
   motion::RobotState state;
   motion::ArmPath depart;  ///< from the arm's configuration to state.q; empty when not needed

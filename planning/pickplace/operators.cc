@@ -260,8 +260,9 @@ hpn::OperatorSchema PickSchema(const std::shared_ptr<Context>& ctx) {
         op.cost = ctx->params.costs.pick;
         op.primitive = kPickPrimitive;
         op.suggestors = {GraspSuggestor(ctx, x), PickMotionSuggestor(ctx, x)};
-        // Not cumulative (DESIGN.md section 5): the motion is suggested while looking at X
-        // with an empty hand (C2); once it exists, looking is no longer needed (C3, C4).
+        // Not cumulative (docs/architecture.md, "The planner and the domain"): the motion is
+        // suggested while looking at X with an empty hand (C2); once it exists, looking is no
+        // longer needed (C3, C4).
         const auto preconditions = [x](const LevelQuery& q) -> std::vector<Fluent> {
           switch (q.level) {
             case 0:

@@ -1,10 +1,10 @@
 #pragma once
 
-// The pickplace domain's nine operator schemas (DESIGN.md section 5; planning/README.md, "The
-// pickplace domain", maps them row by row): Scan, LookAt, ConfirmPosition, PlaceK, Place, Pick,
-// Clear, Remove, Ungrasp. Each gives the operators that achieve a fluent, with their results,
-// side effects, clobbers, primitives, suggestors (suggestors.h) and preconditions by level.
-// Internal to planning/pickplace.
+// The pickplace domain's nine operator schemas (docs/architecture.md, "The planner and the domain";
+// planning/README.md, "The pickplace domain", maps them row by row): Scan, LookAt, ConfirmPosition,
+// PlaceK, Place, Pick, Clear, Remove, Ungrasp. Each gives the operators that achieve a fluent, with
+// their results, side effects, clobbers, primitives, suggestors (suggestors.h) and preconditions by
+// level. Internal to planning/pickplace.
 
 #include <memory>
 

@@ -1,9 +1,9 @@
 #pragma once
 
-// The pickplace domain's suggestors (DESIGN.md section 5): SuggestGrasps (grasp_suggestor.cc),
-// SuggestPickMotion and SuggestPlaceMotion (motion_suggestors.cc), SuggestParkingSpace
-// (parking_suggestor.cc). Each counts what it does in the context's statistics. Internal to
-// planning/pickplace.
+// The pickplace domain's suggestors (docs/architecture.md, "The planner and the domain"):
+// SuggestGrasps (grasp_suggestor.cc), SuggestPickMotion and SuggestPlaceMotion
+// (motion_suggestors.cc), SuggestParkingSpace (parking_suggestor.cc). Each counts what it does in
+// the context's statistics. Internal to planning/pickplace.
 
 #include <memory>
 #include <optional>

@@ -22,7 +22,7 @@ TEST(ProfileTest, TheDefaultsAreTheParamsStructsDefaults) {
   EXPECT_EQ(p.runner.perception.collision_map.laser_known_margin_m,
             worldmodel::CollisionMapParams{}.laser_known_margin_m);
   EXPECT_EQ(p.runner.perception.collision_map.laser_known_margin_m, 0.047);
-  EXPECT_EQ(p.motion.move.planner, "RRTConnect");
+  EXPECT_EQ(p.domain.motion.move.planner, "RRTConnect");
   EXPECT_EQ(p.hpn.max_replans, 5);
   EXPECT_TRUE(p.source.empty());
 }
@@ -45,8 +45,8 @@ hpn:
                                     "mine.yaml");
   EXPECT_EQ(p.runner.perception.collision_map.laser_known_margin_m, 0.05);
   EXPECT_EQ(p.runner.perception.crop_max, Eigen::Vector3d(2.5, 1.5, 2.0));
-  EXPECT_EQ(p.motion.move.planner, "RRT");
-  EXPECT_EQ(p.motion.placement_turns_rad, std::vector<double>{0.1});
+  EXPECT_EQ(p.domain.motion.move.planner, "RRT");
+  EXPECT_EQ(p.domain.motion.placement_turns_rad, std::vector<double>{0.1});
   EXPECT_TRUE(p.domain.strict_in);
   EXPECT_EQ(p.hpn.max_replans, 2);
   EXPECT_EQ(p.source, "mine.yaml");
@@ -54,7 +54,7 @@ hpn:
   const Profile d = DefaultProfile();
   EXPECT_EQ(p.runner.perception.collision_map.stereo_voxel_m,
             d.runner.perception.collision_map.stereo_voxel_m);
-  EXPECT_EQ(p.motion.move.max_time_s, d.motion.move.max_time_s);
+  EXPECT_EQ(p.domain.motion.move.max_time_s, d.domain.motion.move.max_time_s);
   EXPECT_EQ(p.domain.costs.place, d.domain.costs.place);
 }
 
@@ -89,13 +89,13 @@ TEST(ProfileTest, AnEmptyFileIsTheDefaults) {
 TEST(ProfileTest, ThePrintedProfileReadsBackToTheSameValues) {
   Profile p = DefaultProfile();
   p.runner.perception.collision_map.laser_known_margin_m = 0.0512345678901234;
-  p.motion.grasps.yaw_offsets_rad = {0.0, 0.3};
+  p.domain.motion.grasps.yaw_offsets_rad = {0.0, 0.3};
   p.domain.parking_avoids_goal_regions = false;
   const std::string yaml = ProfileYaml(p);
   const Profile q = ProfileFromYaml(yaml, "printed.yaml");
   EXPECT_EQ(ProfileYaml(q), yaml);
   EXPECT_EQ(q.runner.perception.collision_map.laser_known_margin_m, 0.0512345678901234);
-  EXPECT_EQ(q.motion.grasps.yaw_offsets_rad, (std::vector<double>{0.0, 0.3}));
+  EXPECT_EQ(q.domain.motion.grasps.yaw_offsets_rad, (std::vector<double>{0.0, 0.3}));
   EXPECT_FALSE(q.domain.parking_avoids_goal_regions);
 }
 

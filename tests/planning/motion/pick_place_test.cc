@@ -104,9 +104,34 @@ TEST(PlanMoveTest, ReachesIntoTheCabinetWithADenselyFreePath) {
   EXPECT_TRUE(DenselyFree(checker, start, r.path, {}));
 }
 
+TEST(PlanMoveTest, SimplificationIsASwitchAndAnUnsimplifiedMoveIsFreeToo) {
+  const SwapWorld& w = Swap();
+  const CollisionChecker checker(w.world.collision_map);
+  const RightArmIk ik;
+  const RobotState start = w.Start();
+  const auto grasps = SuggestGrasps(*w.world.FindObject("thing1"), w.world);
+  ASSERT_FALSE(grasps.empty());
+  Eigen::Isometry3d X = grasps.front().X_base_tool;
+  X.translation() -= 0.2 * ApproachDirection().normalized();
+  const auto goal = ik.SolveNearest(start.torso_m, X, start.q);
+  ASSERT_TRUE(goal);
+  MoveParams raw;
+  raw.simplify = false;
+  const MoveResult simplified = PlanMove(checker, start, *goal, {});
+  const MoveResult unsimplified = PlanMove(checker, start, *goal, {}, raw);
+  ASSERT_EQ(simplified.status, MotionStatus::kSolved);
+  ASSERT_EQ(unsimplified.status, MotionStatus::kSolved);
+  EXPECT_EQ(unsimplified.path.front(), start.q);
+  EXPECT_EQ(unsimplified.path.back(), *goal);
+  EXPECT_TRUE(DenselyFree(checker, start, unsimplified.path, {}));
+  // The same seeds draw the same raw path; simplifying it (accepted here) changes it.
+  EXPECT_EQ(simplified.simplified_rejected, 0);
+  EXPECT_NE(unsimplified.path, simplified.path);
+}
+
 // A move depends only on its query and seed, not on the moves planned before it in the process:
 // OMPL's generators would otherwise take their seeds from one process-wide sequence, and one
-// changed move would change every later one (trial runs, replans).
+// changed move would change every later one.
 TEST(PlanMoveTest, AMovePlansTheSamePathWhateverWasPlannedBeforeIt) {
   const SwapWorld& w = Swap();
   const CollisionChecker checker(w.world.collision_map);
@@ -298,7 +323,47 @@ TEST(GraspsTest, ForwardGraspAtTheMiddleFirstAndTopGraspsOnlyWithHeadroom) {
   EXPECT_TRUE(SuggestGrasps(wide, w.world).empty());
 }
 
-// A box set down out to the right turned 41 degrees (yaw 2.29, trial run 89 of seed 1): its
+TEST(GraspsTest, TopGraspsAndTheCansShoulderTurnAreSwitches) {
+  const SwapWorld& w = Swap();
+  const worldmodel::ObjectModel& box = *w.world.FindObject("thing1");
+  worldmodel::ObjectModel open = box;
+  open.box =
+      worldmodel::OrientedBox(worldmodel::MakePose(0.7, -0.55, 0.7875), box.box.half_extents());
+  const auto is_top = [](const Grasp& g) { return g.name.rfind("top", 0) == 0; };
+  GraspParams no_top;
+  no_top.top_grasps = false;
+  const auto with = SuggestGrasps(open, w.world);
+  const auto without = SuggestGrasps(open, w.world, no_top);
+  EXPECT_TRUE(std::any_of(with.begin(), with.end(), is_top));
+  EXPECT_FALSE(std::any_of(without.begin(), without.end(), is_top));
+  EXPECT_EQ(
+      without.size() + static_cast<std::size_t>(std::count_if(with.begin(), with.end(), is_top)),
+      with.size());
+
+  // A can out to the right of the shoulder: its forward grasp turns to point away from the
+  // shoulder, unless the switch is off (then it points straight ahead, as for a box).
+  worldmodel::ObjectModel can = *w.world.FindObject("thing0");
+  can.box =
+      worldmodel::OrientedBox(worldmodel::MakePose(0.72, -0.66, 0.7925), can.box.half_extents());
+  GraspParams ahead;
+  ahead.round_objects_face_shoulder = false;
+  const auto yaw_of = [](const Grasp& g) {
+    const Eigen::Vector3d x = g.X_base_tool.linear().col(0);
+    return std::atan2(x.y(), x.x());
+  };
+  const auto turned = SuggestGrasps(can, w.world);
+  const auto straight = SuggestGrasps(can, w.world, ahead);
+  ASSERT_FALSE(turned.empty());
+  ASSERT_FALSE(straight.empty());
+  EXPECT_EQ(turned.front().name, "forward");
+  EXPECT_EQ(straight.front().name, "forward");
+  const double away =
+      std::atan2(-0.66 - worldmodel::kRightShoulderY, 0.72 + 0.05);  // out to the right
+  EXPECT_NEAR(yaw_of(turned.front()), 0.05 * std::round(away / 0.05), 1e-9);
+  EXPECT_NEAR(yaw_of(straight.front()), 0.0, 1e-9);
+}
+
+// A box set down out to the right turned 41 degrees (yaw 2.29): its
 // faces nearest straight ahead point the gripper to the left, and no such grasp has IK there. It
 // also gets grasps on the face nearest the way away from the shoulder, and one of them picks it;
 // a box squared with the robot gets none.

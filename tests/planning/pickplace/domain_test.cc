@@ -1,7 +1,7 @@
-// The nine operators of DESIGN.md section 5, row by row: results, side effects, primitives,
-// suggestors and preconditions at each level (Pick's are not cumulative), Clear only when not
-// true and with the occluders of the current world, Ungrasp only while holding; and the goal
-// order switch on the top-level plan.
+// The nine operators of docs/architecture.md, "The planner and the domain", row by row: results,
+// side effects, primitives, suggestors and preconditions at each level (Pick's are not cumulative),
+// Clear only when not true and with the occluders of the current world, Ungrasp only while holding;
+// and the goal order switch on the top-level plan.
 #include "planning/pickplace/domain.h"
 
 #include <algorithm>

@@ -1,6 +1,7 @@
 // The pickplace fluents on the swap scene's ground truth: Holds against hand-derived facts of
 // the scene (the can stands in loc_back, the box in loc_front, both well inside), Entails and
-// Contradicts as DESIGN.md section 5 says, and the swept volume of a planned motion.
+// Contradicts as docs/architecture.md, "The planner and the domain", says, and the swept volume of
+// a planned motion.
 #include "planning/pickplace/fluents.h"
 
 #include <gtest/gtest.h>

@@ -1,7 +1,7 @@
-// The swap task end to end at the symbolic level (DESIGN.md section 5): HPN with the pickplace
-// domain on the shipped swap scene, each primitive applied to the ground truth by TruthExecutor.
-// Both goal orders must reach the goal in the true scene; soup first must discover, while
-// planning the box's place motion in the now, that the soup can blocks it.
+// The swap task end to end at the symbolic level (docs/architecture.md, "The planner and the
+// domain"): HPN with the pickplace domain on the shipped swap scene, each primitive applied to the
+// ground truth by TruthExecutor. Both goal orders must reach the goal in the true scene; soup first
+// must discover, while planning the box's place motion in the now, that the soup can blocks it.
 //
 // Parking is what made this hard: the right arm reaches only a small patch of table right of the
 // cabinet, and two objects parked at once must stand far enough apart that setting one down or

@@ -21,7 +21,8 @@ bool StartsAt(const motion::ArmMotion& m, const motion::RobotState& arm) {
 }  // namespace
 
 TruthExecutor::TruthExecutor(worldmodel::Scene scene, motion::PickPlaceParams params)
-    : scene_(std::move(scene)), params_(std::move(params)) {
+    : scene_(std::move(scene)),
+      params_(std::make_shared<const motion::PickPlaceParams>(std::move(params))) {
   robot_.arm.torso_m = scene_.robot.torso_m;
   robot_.arm.q = scene_.robot.right_arm;
   robot_.arm.gripper_opening_m = scene_.robot.right_gripper_m;
@@ -43,7 +44,7 @@ void TruthExecutor::MoveSceneObject(const std::string& id, const Eigen::Isometry
 void TruthExecutor::CheckSweep(const std::string& what, const std::string& handled,
                                const motion::ArmMotion& m, bool place) {
   // Real contact: the unpadded robot, a finer sweep than the planner's (5 mm), the true map.
-  worldmodel::RobotCollisionParams robot = params_.checker.robot;
+  worldmodel::RobotCollisionParams robot = params_->checker.robot;
   robot.padding_m = 0.0;
   motion::TrajectoryValidity validity(world_->model().collision_map, revision_, robot, 0.005);
   const auto volume = place ? PlaceMotionVolume(*world_, m) : PickMotionVolume(*world_, handled, m);

@@ -47,7 +47,7 @@ class TruthExecutor : public hpn::Executor {
                   bool place);
 
   worldmodel::Scene scene_;
-  motion::PickPlaceParams params_;
+  std::shared_ptr<const motion::PickPlaceParams> params_;  // every revision shares it
   RobotKnowledge robot_;
   Knowledge knowledge_;
   std::uint64_t revision_ = 0;
