@@ -100,8 +100,9 @@ int RunLive(const std::vector<std::string>& args) {
   drivers::ros1::LiveNodeHooks hooks;
   const std::string source = "ros:" + drivers::ros1::NodeName();
   hooks.world_json = [source](const pipeline::PerceptionResult& r) { return WorldJson(r, source); };
-  hooks.dump = [source](const pipeline::PerceptionResult& r, const worldmodel::PointCloud& stereo,
-                        const std::string& dir) { WriteWorldOutputs(r, stereo, source, dir); };
+  hooks.dump = [source, profile = planning.profile](
+                   const pipeline::PerceptionResult& r, const worldmodel::PointCloud& stereo,
+                   const std::string& dir) { WriteWorldOutputs(r, stereo, source, dir, &profile); };
   hooks.plan_goal = [planning](drivers::ros1::LivePlanRequest& request) {
     return PlanLiveGoal(request, planning);
   };

@@ -16,9 +16,9 @@ namespace pickplace::executive {
 /// primitive goes to a drivers::Robot (simulated or the PR2) and the perception pipeline
 /// (PrimitiveRunner), and comes back as a new PickPlaceWorld: the perceived world model, the
 /// regions (base_link), the robot's joints and held object, the knowledge after the primitive
-/// (planning::pickplace::AfterPrimitive) and the revision one higher. Lives in apps/ because it
-/// wires drivers/ to planning/pickplace/ (drivers/ knows no domain). Non-copyable; keeps a
-/// reference to the robot.
+/// (planning::pickplace::AfterPrimitive) and the revision one higher. Lives in executive/ because
+/// it wires drivers/ and pipeline/ to planning/pickplace/ (drivers/ knows no domain).
+/// Non-copyable; keeps a reference to the robot.
 class RobotExecutor : public planning::hpn::Executor {
  public:
   RobotExecutor(drivers::Robot& robot, std::vector<worldmodel::Region> regions_base,

@@ -37,7 +37,7 @@ SOURCE_SUFFIXES = (".cc", ".h", ".cpp", ".hpp", ".cxx", ".hh")
 
 # The layer table: which project folder may include (and link) which. It is written down here,
 # not derived from the build, because the build only says what the code does today; the table
-# says what it is meant to do (docs/architecture.md, "The loop": dependencies point one way), so that a new
+# says what it is meant to do (docs/architecture.md, "Layers": dependencies point one way), so that a new
 # include that bends the graph fails CI instead of quietly becoming the new normal. A file
 # belongs to the longest folder below that holds it; a folder may always use itself.
 #   planning/hpn is the domain-free HPN engine: it knows nothing of the project.

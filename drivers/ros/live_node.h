@@ -105,7 +105,7 @@ struct LivePlanRequest {
   /// Publishes a status line on /pickplace/plan_status (latched).
   std::function<void(const std::string& status)> publish_status;
   /// The node's object tracker: planning tracks the robot's frames with it too
-  /// (apps::PrimitiveRunner::ShareTracker), so that the ids the node publishes are planning's.
+  /// (executive::PrimitiveRunner::ShareTracker), so that the ids the node publishes are planning's.
   pipeline::ObjectTracker& tracker;
 };
 
@@ -113,8 +113,9 @@ struct LivePlanRequest {
 struct LiveNodeHooks {
   /// The world model JSON published on /pickplace/world (executive::WorldJson). Required.
   std::function<std::string(const pipeline::PerceptionResult&)> world_json;
-  /// Writes the outputs of ~dump_collision_map into a folder that exists (executive::WriteWorldOutputs).
-  /// Required. May throw std::exception: the service then answers success = false, the reason.
+  /// Writes the outputs of ~dump_collision_map into a folder that exists
+  /// (executive::WriteWorldOutputs). Required. May throw std::exception: the service then answers
+  /// success = false, the reason.
   std::function<void(const pipeline::PerceptionResult&, const worldmodel::PointCloud& stereo,
                      const std::string& dir)>
       dump;

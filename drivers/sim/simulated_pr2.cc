@@ -20,7 +20,7 @@ void SimulatedPr2::SetScene(worldmodel::Scene scene) {
   std::vector<worldmodel::Solid> solids = worldmodel::SceneSolids(scene);
   int table_solid = -1;
   for (std::size_t i = 0; i < solids.size(); ++i) {
-    if (solids[i].id == "table_top") table_solid = static_cast<int>(i);
+    if (solids[i].part == worldmodel::PartKind::kTableTop) table_solid = static_cast<int>(i);
   }
   raycaster_ = std::make_unique<Raycaster>(std::move(solids), true, params_.floor_half_size_m);
   table_solid_ = table_solid;
