@@ -357,9 +357,11 @@ TEST_F(PickplaceCommandTest, TheParameterProfileIsPrintedCheckedAndRecorded) {
     std::ofstream f(dir_ / "bad.yaml");
     f << "perception:\n  colision_map:\n    laser_known_margin_m: 0.05\n";
   }
-  for (const char* cmd : {"params", "run", "trials", "process", "plan-motion --pick thing1"}) {
-    const Result bad = RunPickplace(std::string(cmd) + " --params " + (dir_ / "bad.yaml").string() +
-                                    " --out " + (dir_ / "out").string());
+  const std::string out = " --out " + (dir_ / "out").string();
+  for (const std::string cmd :
+       {std::string("params"), "run" + out, "trials" + out,
+        "process " + Datasets() + "/recordings/swap" + out, "plan-motion --pick thing1" + out}) {
+    const Result bad = RunPickplace(cmd + " --params " + (dir_ / "bad.yaml").string());
     EXPECT_EQ(bad.status, 2) << cmd << ": " << bad.out;
     EXPECT_NE(bad.out.find("bad.yaml: perception.colision_map: unknown key"), std::string::npos)
         << cmd << ": " << bad.out;
@@ -367,9 +369,9 @@ TEST_F(PickplaceCommandTest, TheParameterProfileIsPrintedCheckedAndRecorded) {
   EXPECT_FALSE(fs::exists(dir_ / "out" / "world.json"));
 
   // process records the profile it ran with.
-  const Result process = RunPickplace("process " + Datasets() + "/recordings/swap --quiet --out " +
-                                      (dir_ / "p").string() + " --params " +
-                                      (dir_ / "mine.yaml").string());
+  const Result process =
+      RunPickplace("process " + Datasets() + "/recordings/swap --quiet --out " +
+                   (dir_ / "p").string() + " --params " + (dir_ / "mine.yaml").string());
   ASSERT_EQ(process.status, 0) << process.out;
   std::ifstream world(dir_ / "p" / "world.json");
   const std::string json((std::istreambuf_iterator<char>(world)), std::istreambuf_iterator<char>());

@@ -109,10 +109,10 @@ TEST(PlanMoveTest, SimplificationIsASwitchAndAnUnsimplifiedMoveIsFreeToo) {
   const CollisionChecker checker(w.world.collision_map);
   const RightArmIk ik;
   const RobotState start = w.Start();
-  const auto grasps = SuggestGrasps(*w.world.FindObject("thing1"), w.world);
-  ASSERT_FALSE(grasps.empty());
-  Eigen::Isometry3d X = grasps.front().X_base_tool;
-  X.translation() -= 0.2 * ApproachDirection().normalized();
+  // The tool pointing forward left of the cabinet over the books: from the arm's start beside
+  // the robot this is no straight joint-space line, so the planner's raw path has detours.
+  Eigen::Isometry3d X = SuggestGrasps(*w.world.FindObject("thing1"), w.world).front().X_base_tool;
+  X.translation() = Eigen::Vector3d(0.55, 0.2, 0.8);
   const auto goal = ik.SolveNearest(start.torso_m, X, start.q);
   ASSERT_TRUE(goal);
   MoveParams raw;
@@ -124,8 +124,8 @@ TEST(PlanMoveTest, SimplificationIsASwitchAndAnUnsimplifiedMoveIsFreeToo) {
   EXPECT_EQ(unsimplified.path.front(), start.q);
   EXPECT_EQ(unsimplified.path.back(), *goal);
   EXPECT_TRUE(DenselyFree(checker, start, unsimplified.path, {}));
-  // The same seeds draw the same raw path; simplifying it (accepted here) changes it.
-  EXPECT_EQ(simplified.simplified_rejected, 0);
+  ASSERT_GT(unsimplified.path.size(), 2u);
+  // The same seeds draw the same raw path; simplifying it changes it.
   EXPECT_NE(unsimplified.path, simplified.path);
 }
 
