@@ -181,6 +181,7 @@ void Visit(V& v, planning::motion::MoveParams& p) {
   v("planner", p.planner);
   v("range_rad", p.range_rad);
   v("check_resolution_m", p.check_resolution_m);
+  v("simplify", p.simplify);
   v("simplify_time_s", p.simplify_time_s);
   v("max_attempts", p.max_attempts);
   v("max_time_s", p.max_time_s);
