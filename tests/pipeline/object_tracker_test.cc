@@ -187,7 +187,8 @@ TEST(ObjectTrackerTest, AnObjectSetDownKeepsItsIdWhereItIsSeenAnew) {
   EXPECT_EQ(seen[0].id, "thing1");
   EXPECT_EQ(seen[1].id, "thing0");
   EXPECT_TRUE(s.set_down.empty());
-  const TrackedObject* box = Find(tracker.tracks(), "thing0");
+  const std::vector<TrackedObject> tracks = tracker.tracks();  // a copy: Find points into it
+  const TrackedObject* box = Find(tracks, "thing0");
   EXPECT_EQ(box->state, TrackState::kSeen);
   EXPECT_FALSE(box->set_down);
 }
@@ -218,7 +219,8 @@ TEST(ObjectTrackerTest, ASlippedObjectIsFoundNearWhereItWasPicked) {
   std::vector<ObjectModel> fallen = {Box("thing3", 0.9, 0.0)};
   tracker.Track(fallen, {camera});
   EXPECT_EQ(fallen[0].id, "thing0");
-  const TrackedObject* box = Find(tracker.tracks(), "thing0");
+  const std::vector<TrackedObject> tracks = tracker.tracks();  // a copy: Find points into it
+  const TrackedObject* box = Find(tracks, "thing0");
   EXPECT_EQ(box->state, TrackState::kSeen);
   EXPECT_FALSE(box->frames_since_slip.has_value());
   // An object seen as far from one not slipped is a new one.
