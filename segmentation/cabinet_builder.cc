@@ -241,20 +241,17 @@ std::optional<CabinetModel> BuildCabinet(const worldmodel::TableModel& table,
   cab.parts.push_back(
       {"cabinet_left",
        Part(X_base_cabinet, to_cab({0.5 * d, left_outer_fit - 0.5 * t, 0.5 * h}), {d, t, h}),
-       left_count >= params.min_fit_points, left_count,
-       worldmodel::PartKind::kCabinetLeft});
+       left_count >= params.min_fit_points, left_count, worldmodel::PartKind::kCabinetLeft});
   cab.parts.push_back(
       {"cabinet_right",
        Part(X_base_cabinet, to_cab({0.5 * d, right_outer + 0.5 * t, 0.5 * h}), {d, t, h}),
-       right_count >= params.min_fit_points, right_count,
-       worldmodel::PartKind::kCabinetRight});
+       right_count >= params.min_fit_points, right_count, worldmodel::PartKind::kCabinetRight});
   int top_count = 0;
   const double top = MeasureTop(local, params, right_inner, left_inner, h, &top_count);
   cab.parts.push_back(
       {"cabinet_top",
        Part(X_base_cabinet, Eigen::Vector3d(inner_x, 0, top - 0.5 * t), {inner_d, inner_w, t}),
-       top_count >= params.min_fit_points, top_count,
-       worldmodel::PartKind::kCabinetTop});
+       top_count >= params.min_fit_points, top_count, worldmodel::PartKind::kCabinetTop});
   for (std::size_t i = 0; i < params.shelf_heights_m.size(); ++i) {
     int count = 0;
     const double s =
@@ -262,8 +259,7 @@ std::optional<CabinetModel> BuildCabinet(const worldmodel::TableModel& table,
     cab.parts.push_back(
         {"cabinet_shelf" + std::to_string(i),
          Part(X_base_cabinet, Eigen::Vector3d(inner_x, 0, s - 0.5 * t), {inner_d, inner_w, t}),
-         count >= params.min_fit_points, count,
-         worldmodel::PartKind::kCabinetShelf});
+         count >= params.min_fit_points, count, worldmodel::PartKind::kCabinetShelf});
   }
   if (params.has_back) {
     cab.parts.push_back({"cabinet_back",
