@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <set>
@@ -278,6 +279,13 @@ int main(int argc, char** argv) {
     }
   }
 
+  if (!std::filesystem::is_directory(datasets + "/mosd-learn")) {
+    std::fprintf(stderr,
+                 "segmentation_bench: the mOSD learning set is not at %s/mosd-learn (it sits in "
+                 "../shared/datasets beside the checkout, or pass --datasets DIR): not run\n",
+                 datasets.c_str());
+    return 1;
+  }
   std::vector<Scene> scenes;
   try {
     for (int i = 0; i <= 44; ++i) {
