@@ -16,17 +16,11 @@
 
 namespace pickplace::apps {
 
+using executive::Clip;
 using executive::kSwapGoal;
 using executive::RunTask;
 using executive::TaskConfig;
 using executive::TaskOutcome;
-namespace {
-
-std::string Clip(const std::string& s, std::size_t n = 150) {
-  return s.size() <= n ? s : s.substr(0, n - 3) + "...";
-}
-
-}  // namespace
 
 int RunRun(const std::vector<std::string>& args) {
   ArgParser p("run",

@@ -77,13 +77,9 @@ std::string PlanLiveGoal(drivers::ros1::LivePlanRequest& request,
   config.domain.motion_time_limit_s *= options.time_scale;
   if (!execute) config.hpn.max_replans = 0;
   std::unique_ptr<TaskSession> session;
-  try {
+  try {  // a goal that does not parse, or names what the world does not know
     session = std::make_unique<TaskSession>(request.robot, config);
-  } catch (const std::invalid_argument& e) {
-    return std::string("bad goal: ") + e.what();
-  }
-  session->executor().runner().ShareTracker(request.tracker);  // the ids the node publishes
-  try {
+    session->executor().runner().ShareTracker(request.tracker);  // the ids the node publishes
     session->Start();
   } catch (const std::invalid_argument& e) {
     return std::string("bad goal: ") + e.what();

@@ -124,10 +124,10 @@ void WritePlanningTimes(JsonWriter& j, const TaskOutcome& o, const TaskReportCon
   j.EndObject();
   j.Value("planning_cpu_s", st.search.cpu_time_s);
   // Everything planning costs: HPN outside execution (the monitor's checks too) and perception.
-  j.Value("planning_cpu_total_s", st.planning_cpu_s + c.perception_cpu_s);
+  j.Value("planning_cpu_total_s", st.planning_cpu_s + c.executor->runner().perception_cpu_s());
   j.BeginObject("planning_cpu_split_s");
   j.Value("hpn_outside_execution", st.planning_cpu_s);
-  j.Value("perception", c.perception_cpu_s);
+  j.Value("perception", c.executor->runner().perception_cpu_s());
   j.EndObject();
 }
 
@@ -216,7 +216,7 @@ std::string TaskReportJson(const TaskOutcome& o, const TaskReportContext& c) {
   WriteTruth(j, o);
   j.BeginObject("final_world");
   j.Value("goal_holds", c.final_goal_holds);
-  j.Value("describe", c.final_world_describe);
+  j.Value("describe", c.executor->world().Describe());
   j.EndObject();
   WriteStatistics(j, c);
   if (c.profile) WriteProfileJson(j, "profile", *c.profile);
@@ -335,13 +335,6 @@ void WriteTrialsSettings(JsonWriter& j, const TrialsConfig& config) {
 
 std::string TrialsJson(const TrialsConfig& config, const TrialsSummary& s,
                        const std::vector<TrialResult>& results) {
-  JsonWriter records;  // {"records": [...]}, spliced into trials.json at the end
-  records.BeginObject();
-  records.BeginArray("records");
-  for (const auto& r : results) WriteTrialRecord(records, r, config);
-  records.EndArray();
-  records.EndObject();
-
   const double runs = static_cast<double>(config.runs);
   JsonWriter j;
   j.BeginObject();
@@ -386,17 +379,11 @@ std::string TrialsJson(const TrialsConfig& config, const TrialsSummary& s,
   j.EndArray();
   j.Value("wall_time_s", s.wall_s);
   j.Value("mean_wall_time_s", s.wall_s / runs);
+  j.BeginArray("records");
+  for (const auto& r : results) WriteTrialRecord(j, r, config);
+  j.EndArray();
   j.EndObject();
-  // The records, written by their own writer, spliced in as the last member.
-  std::string text = j.str();
-  const std::string recs = records.str();
-  const std::size_t open = recs.find('{'), close_recs = recs.rfind('}');
-  std::string inner = recs.substr(open + 1, close_recs - open - 1);
-  while (!inner.empty() && (inner.back() == '\n' || inner.back() == ' ')) inner.pop_back();
-  text = text.substr(0, text.rfind('}'));
-  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
-  text += "," + inner + "\n}\n";
-  return text;
+  return j.str();
 }
 
 }  // namespace pickplace::executive

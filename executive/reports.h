@@ -32,9 +32,7 @@ struct TaskReportContext {
   const RobotExecutor* executor = nullptr;
   /// handled_true[i]: the true object primitive i handled ("" when none).
   std::vector<std::string> handled_true;
-  bool final_goal_holds = false;     ///< the goal in the final perceived world
-  std::string final_world_describe;  ///< that world, described
-  double perception_cpu_s = 0;       ///< of every perception update
+  bool final_goal_holds = false;  ///< the goal in the final perceived world
   // Outputs written beside the report.
   bool plan_tree = false;
   bool svg_ok = false;

@@ -383,8 +383,6 @@ void SimulatedTask::WriteOutputs(const hpn::HpnResult& result, bool final_goal_h
   c.executor = &session_->executor();
   c.handled_true = handled_true_;
   c.final_goal_holds = final_goal_holds;
-  c.final_world_describe = session_->executor().world().Describe();
-  c.perception_cpu_s = session_->executor().runner().perception_cpu_s();
   c.plan_tree = plan_tree;
   c.svg_ok = svg_result.ok();
   c.svg_error = svg_result.message;
